@@ -1,5 +1,6 @@
 //! One type the GNC loop can hold for either low-level controller.
 
+use alloc::boxed::Box;
 use nalgebra::Vector4;
 use seaband_vehicles::VehicleModel;
 

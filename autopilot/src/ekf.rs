@@ -50,6 +50,7 @@ use seaband_vehicles::VehicleModel;
 
 use crate::angle::wrap_angle;
 use crate::error::{AutopilotError, check_dt, check_non_negative, check_positive};
+use crate::math;
 use crate::model::{check_model, nonlinear_terms};
 
 /// 12-vector.
@@ -379,7 +380,7 @@ impl Ekf {
 
     /// Standard deviations `√diag(P)` (state units).
     pub fn std_dev(&self) -> Vector12 {
-        self.p.diagonal().map(|v| v.max(0.0).sqrt())
+        self.p.diagonal().map(|v| math::sqrt(v.max(0.0)))
     }
 
     /// Normalised estimation error squared `eᵀ P⁻¹ e` against `truth` (−):
@@ -393,7 +394,7 @@ impl Ekf {
     /// The process model `F(x)` with input `tau` (N, N·m).
     pub fn dynamics(&self, x: &Vector12, tau: &Vector4<f64>) -> Vector12 {
         let psi = x[3];
-        let (s, c) = psi.sin_cos();
+        let (s, c) = math::sin_cos(psi);
         let nu: Vector4<f64> = x.fixed_rows::<4>(4).into_owned();
         let b: Vector4<f64> = x.fixed_rows::<4>(8).into_owned();
         let eta_dot = Vector4::new(c * nu[0] - s * nu[1], s * nu[0] + c * nu[1], nu[2], nu[3]);
@@ -435,7 +436,7 @@ impl Ekf {
                 reason: "non-finite force".into(),
             });
         }
-        let n = (dt / self.params.max_step_s).ceil().max(1.0) as usize;
+        let n = math::ceil(dt / self.params.max_step_s).max(1.0) as usize;
         let h = dt / n as f64;
         let g = Matrix12::from_diagonal(&self.params.process_noise_density());
         let (x0, p0) = (self.x, self.p);

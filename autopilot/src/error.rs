@@ -1,5 +1,7 @@
 //! Typed errors of the autopilot.
 
+use alloc::format;
+use alloc::string::String;
 use thiserror::Error;
 
 /// Errors returned by the autopilot's constructors and filters.

@@ -63,6 +63,7 @@ use seaband_vehicles::VehicleModel;
 use crate::angle::wrap_angle;
 use crate::error::{AutopilotError, check_dt, check_non_negative, check_positive};
 use crate::feedback::{ControlFeedback, ControlReference};
+use crate::math;
 use crate::model::{axis_force_limits, check_model, nonlinear_terms};
 
 /// Form of `φ2` in Eq. (30).
@@ -165,7 +166,7 @@ fn spow(x: f64, p: f64) -> f64 {
     if x == 0.0 {
         0.0
     } else {
-        x.abs().powf(p) * x.signum()
+        math::powf(x.abs(), p) * x.signum()
     }
 }
 

@@ -2,8 +2,16 @@
 //!
 //! Control and navigation that run on the vehicle's computer (paper Sec. 4.2,
 //! 4.3, 5.2.1, 6.2): usable by the simulator (`seaband-sim`) and by the
-//! hardware driver alike. It depends on `nalgebra` and `seaband-vehicles`
-//! only — no Rapier, no Rerun, no I/O.
+//! hardware driver alike. It depends on `nalgebra`, `thiserror` and
+//! `seaband-vehicles` only — no Rapier, no Rerun, no I/O.
+//!
+//! **`no_std`.** With `default-features = false` (no `std` feature) the crate
+//! is `no_std` + `alloc` and builds for a microcontroller
+//! (`--target thumbv7em-none-eabihf`); it then takes the vehicle model from
+//! `seaband-vehicles` without its URDF loader. Square roots, `sin_cos`,
+//! `ceil` and `powf` go through nalgebra's `ComplexField`: the standard
+//! library's functions with `std` (bit-identical to the std-only crate it
+//! was), libm's without.
 //!
 //! * [`Gsta`] — the generalised super-twisting sliding-mode controller of
 //!   Eq. (27)–(30), presets [`GstaParams::simulation`] (Sec. 5.1.1) and
@@ -48,12 +56,17 @@
 //! assert!(tau.iter().all(|t| t.is_finite()));
 //! ```
 
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
 mod angle;
 mod controller;
 mod ekf;
 mod error;
 mod feedback;
 mod gsta;
+mod math;
 mod model;
 mod pi_smc;
 mod reference;

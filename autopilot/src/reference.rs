@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 
 use crate::angle::{unwrap_towards, wrap_angle};
 use crate::error::{AutopilotError, check_dt, check_positive};
+use crate::math;
 
 /// Largest internal integration step of the reference models (s).
 pub const MAX_SUBSTEP_S: f64 = 0.01;
@@ -105,7 +106,7 @@ impl VelocityReference {
     ) -> Result<(Vector3<f64>, Vector3<f64>), AutopilotError> {
         check_dt(dt)?;
         let p = &self.params;
-        let n = (dt / MAX_SUBSTEP_S).ceil().max(1.0);
+        let n = math::ceil(dt / MAX_SUBSTEP_S).max(1.0);
         let h = dt / n;
         for _ in 0..(n as usize) {
             for i in 0..3 {
@@ -208,7 +209,7 @@ impl HeadingReference {
     pub fn update(&mut self, dt: f64, target: f64) -> Result<(f64, f64, f64), AutopilotError> {
         check_dt(dt)?;
         let p = self.params;
-        let n = (dt / MAX_SUBSTEP_S).ceil().max(1.0);
+        let n = math::ceil(dt / MAX_SUBSTEP_S).max(1.0);
         let h = dt / n;
         let w = p.omega;
         let k = 2.0 * p.zeta + 1.0;

@@ -7,6 +7,7 @@
 //! Saturation and rate limit are applied afterwards by
 //! [`crate::ThrusterLimiter`].
 
+use alloc::format;
 use nalgebra::{DMatrix, DVector, Vector4};
 
 use crate::{VehicleError, VehicleModel};

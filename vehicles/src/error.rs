@@ -1,5 +1,7 @@
 //! Typed errors of the vehicle loader and the allocation.
 
+use alloc::string::String;
+#[cfg(feature = "std")]
 use std::path::PathBuf;
 
 /// Everything that can go wrong when loading a vehicle or building its allocation.
@@ -9,6 +11,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
     /// The file could not be read.
+    #[cfg(feature = "std")]
     #[error("{path}: cannot read vehicle file: {source}")]
     Io {
         /// The file.

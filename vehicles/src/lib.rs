@@ -25,14 +25,24 @@
 //! assert!(out.rate_limited.iter().any(|&r| r)); // 176.25 N/s from rest
 //! # Ok::<(), seaband_vehicles::VehicleError>(())
 //! ```
+//!
+//! Features: `std` and `urdf` (the URDF loader and [`builtin`]) are on by
+//! default. With `default-features = false` the crate is `no_std` + `alloc`
+//! and keeps the model, the thrusters, [`Allocator`] and [`ThrusterLimiter`].
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
 
 pub mod allocation;
+#[cfg(feature = "urdf")]
 pub mod builtin;
 pub mod error;
 pub mod frames;
 pub mod limiter;
 pub mod model;
 pub mod thruster;
+#[cfg(feature = "urdf")]
 pub mod urdf;
 
 pub use allocation::Allocator;
@@ -40,4 +50,5 @@ pub use error::VehicleError;
 pub use limiter::{LimitedThrust, ThrusterLimiter};
 pub use model::{CollisionShape, Vector4f, VehicleModel};
 pub use thruster::Thruster;
+#[cfg(feature = "urdf")]
 pub use urdf::{load_urdf, parse_urdf};

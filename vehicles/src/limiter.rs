@@ -24,6 +24,7 @@
 //!
 //! [`Thruster::rate_limit_n_per_s`]: crate::Thruster::rate_limit_n_per_s
 
+use alloc::{vec, vec::Vec};
 use nalgebra::DVector;
 
 use crate::VehicleModel;

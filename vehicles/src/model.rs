@@ -8,6 +8,7 @@
 //! with `η = [x, y, z, ψ]` in the world NED frame and `ν = [u, v, w, r]` in
 //! the body FRD frame. Roll and pitch are neglected (passively stabilised).
 
+use alloc::{string::String, vec::Vec};
 use nalgebra::{DMatrix, Matrix4, Vector3, Vector4};
 
 use crate::thruster::Thruster;

@@ -1,5 +1,6 @@
 //! Thrusters: geometry in the body frame and their limits (App. A).
 
+use alloc::string::String;
 use nalgebra::{Vector3, Vector4};
 
 /// One thruster, in the body FRD frame.
