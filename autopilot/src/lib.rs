@@ -32,6 +32,7 @@
 //! #     name: "doc".into(),
 //! #     m_rb: Matrix4::from_diagonal(&Vector4::new(90.0, 90.0, 90.0, 13.0)),
 //! #     m_a: Matrix4::from_diagonal(&Vector4::new(54.0, 72.0, 360.0, 5.2)),
+//! #     added_mass_coriolis: Default::default(),
 //! #     d_linear: Vector4::new(250.0, 200.0, 175.0, 15.0),
 //! #     d_quadratic: Vector4::new(350.0, 350.0, 400.0, 75.0),
 //! #     weight_n: 882.9, buoyancy_n: 881.99, thrusters: vec![], collision: vec![],

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 /// Everything that can go wrong when loading a vehicle or building its allocation.
 ///
 /// Every variant names the source (file path or the `source_name` given to
-/// [`crate::parse_urdf`]), and where it makes sense the element and the value.
+/// [`crate::parse_vehicle`]), and where it makes sense the line, the element
+/// and the value.
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
     /// The file could not be read.
@@ -55,6 +56,30 @@ pub enum VehicleError {
         /// Element (or link/joint name) concerned.
         element: String,
         /// What is wrong.
+        reason: String,
+    },
+    /// The file is not one of the supported vehicle formats (binary data,
+    /// another XML format, an unexpanded xacro, an SDF world, ...).
+    #[error("{source_name}: unsupported vehicle file: found {found}; supported: {supported}")]
+    UnsupportedFormat {
+        /// File or source name.
+        source_name: String,
+        /// What the file is (e.g. "an MJCF (MuJoCo) model, root <mujoco>").
+        found: String,
+        /// The supported formats ([`crate::SUPPORTED_FORMATS`]).
+        supported: &'static str,
+    },
+    /// A supported format uses a feature seaband cannot read or model
+    /// (`<include>`, nested models, a surface-vessel hydrodynamic model, ...).
+    #[error("{source_name}:{line}: <{element}>: not supported: {reason}")]
+    Unsupported {
+        /// File or source name.
+        source_name: String,
+        /// 1-based line of the element (0 when unknown).
+        line: u32,
+        /// Element name.
+        element: String,
+        /// What is not supported, and what to do instead.
         reason: String,
     },
     /// The thrusters cannot produce every generalised force (`B Bᵀ` is singular).

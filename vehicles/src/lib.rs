@@ -27,17 +27,34 @@
 //! ```
 
 pub mod allocation;
+mod assemble;
+mod body;
 pub mod builtin;
 pub mod error;
 pub mod frames;
+pub mod gz;
 pub mod limiter;
+pub mod load;
 pub mod model;
+mod plugins;
+pub mod reduce;
+pub mod sdf;
+pub mod thrust_command;
 pub mod thruster;
 pub mod urdf;
+pub mod uuv;
+pub mod warning;
+mod xml;
 
 pub use allocation::Allocator;
+pub use assemble::GRAVITY_M_S2;
 pub use error::VehicleError;
+pub use gz::{GZ_DEFAULT_MAX_THRUST_N, GZ_DEFAULT_MIN_THRUST_N};
 pub use limiter::{LimitedThrust, ThrusterLimiter};
-pub use model::{CollisionShape, Vector4f, VehicleModel};
+pub use load::{LoadedVehicle, SUPPORTED_FORMATS, VehicleFormat, load_vehicle, parse_vehicle};
+pub use model::{AddedMassCoriolis, CollisionShape, Vector4f, VehicleModel};
+pub use plugins::HydrodynamicsSource;
+pub use thrust_command::{ThrustCommand, ThrustConversion};
 pub use thruster::Thruster;
 pub use urdf::{load_urdf, parse_urdf};
+pub use warning::{LARGE_DROPPED_TERM_RATIO, LoadWarning, WarningKind};

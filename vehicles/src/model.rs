@@ -28,6 +28,29 @@ pub fn coriolis_from_mass(m: &Matrix4<f64>, nu: &Vector4f) -> Matrix4<f64> {
 /// Generalised 4-DOF vector `[u, v, w, r]` (or `[X, Y, Z, N]` for forces).
 pub type Vector4f = Vector4<f64>;
 
+/// Which added mass builds the added-mass Coriolis–centripetal term `C_A(ν)`
+/// (Fossen 2021, Eq. 6.43; App. A's `C(ν)` is `C_RB + C_A`).
+///
+/// In Fossen's model `C_A` is built from the same `M_A` that adds inertia, and
+/// that is the default. gz-sim's Hydrodynamics system can switch the two terms
+/// off separately (`<disable_added_mass>`, `<disable_coriolis>`); this enum
+/// carries what remains, so the model applies exactly the terms the file asks
+/// for (see `vehicles/README.md`, "gz-sim flags").
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum AddedMassCoriolis {
+    /// `C_A(ν)` from [`VehicleModel::m_a`] (Fossen; the default).
+    #[default]
+    FromAddedMass,
+    /// No `C_A(ν)` (gz-sim `<disable_coriolis>true`). The rigid-body
+    /// `C_RB(ν)` stays: gz-sim's flag only removes the plugin's added-mass term.
+    Off,
+    /// `C_A(ν)` from this added-mass matrix (kg, kg·m², order `[u, v, w, r]`)
+    /// while `m_a` adds no inertia: gz-sim `<disable_added_mass>true` alone
+    /// removes `−M_A ν̇` but keeps the Coriolis term built from the same
+    /// coefficients.
+    FromMatrix(Matrix4<f64>),
+}
+
 /// Collision geometry of the vehicle, in the body FRD frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CollisionShape {
@@ -60,15 +83,18 @@ pub enum CollisionShape {
 ///
 /// All matrices are in the order `[u, v, w, r]` (surge, sway, heave, yaw).
 /// Damping coefficients are stored **positive** (the paper's `D(ν)` of App. A);
-/// the URDF loader converts Fossen/SNAME negative coefficients once.
+/// the loaders convert Fossen/SNAME negative coefficients once.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehicleModel {
-    /// Vehicle name (the URDF `<robot name>`).
+    /// Vehicle name (URDF `<robot name>`, SDF `<model name>`).
     pub name: String,
     /// Rigid-body mass matrix `M_RB` (kg, kg·m²). Diagonal for the paper's vehicles.
     pub m_rb: Matrix4<f64>,
-    /// Added-mass matrix `M_A` (kg, kg·m²), positive definite.
+    /// Added-mass matrix `M_A` (kg, kg·m²), positive semi-definite: the inertia
+    /// the water adds (zero when a gz-sim file sets `<disable_added_mass>`).
     pub m_a: Matrix4<f64>,
+    /// Where the added-mass Coriolis term `C_A(ν)` comes from (normally `m_a`).
+    pub added_mass_coriolis: AddedMassCoriolis,
     /// Linear damping `[X_u, Y_v, Z_w, N_r]` (N·s/m, N·m·s/rad), positive.
     pub d_linear: Vector4f,
     /// Quadratic damping `[X_|u|u, Y_|v|v, Z_|w|w, N_|r|r]` (N·s²/m², N·m·s²/rad²), positive.
@@ -119,8 +145,16 @@ impl VehicleModel {
     /// rate. We take the physically derived sign and treat the printed one as
     /// a typesetting sign slip; the test `spinning_body_moves_straight` pins it.
     /// Off-diagonal entries of `M` (if any) are ignored here.
+    ///
+    /// With [`AddedMassCoriolis::Off`] or [`AddedMassCoriolis::FromMatrix`]
+    /// this is `C_RB(ν) + C_A(ν)` with the `C_A` that variant names.
     pub fn coriolis(&self, nu: &Vector4f) -> Matrix4<f64> {
-        coriolis_from_mass(&self.mass_matrix(), nu)
+        match self.added_mass_coriolis {
+            // One matrix from M = M_RB + M_A, exactly as before the variants
+            // existed (bit-identical results for every model without flags).
+            AddedMassCoriolis::FromAddedMass => coriolis_from_mass(&self.mass_matrix(), nu),
+            _ => self.coriolis_rigid_body(nu) + self.coriolis_added_mass(nu),
+        }
     }
 
     /// Rigid-body part `C_RB(ν)` of [`Self::coriolis`], built from `M_RB` alone.
@@ -129,9 +163,14 @@ impl VehicleModel {
     }
 
     /// Added-mass part `C_A(ν)` of [`Self::coriolis`], built from `M_A` alone
-    /// (`C = C_RB + C_A`, since `C` is linear in the mass entries).
+    /// (`C = C_RB + C_A`, since `C` is linear in the mass entries), or as
+    /// [`Self::added_mass_coriolis`] says.
     pub fn coriolis_added_mass(&self, nu: &Vector4f) -> Matrix4<f64> {
-        coriolis_from_mass(&self.m_a, nu)
+        match &self.added_mass_coriolis {
+            AddedMassCoriolis::FromAddedMass => coriolis_from_mass(&self.m_a, nu),
+            AddedMassCoriolis::Off => Matrix4::zeros(),
+            AddedMassCoriolis::FromMatrix(m) => coriolis_from_mass(m, nu),
+        }
     }
 
     /// Damping matrix `D(ν) = diag(d_lin + d_quad ∘ |ν|)` (App. A).
@@ -190,6 +229,7 @@ mod tests {
             name: "test".into(),
             m_rb: Matrix4::from_diagonal(&Vector4::new(m, m, m, iz)),
             m_a: Matrix4::zeros(),
+            added_mass_coriolis: AddedMassCoriolis::FromAddedMass,
             d_linear: Vector4::zeros(),
             d_quadratic: Vector4::zeros(),
             weight_n: 0.0,

@@ -8,7 +8,7 @@
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4};
 
 use nalgebra::Vector3;
-use seaband_vehicles::{Allocator, VehicleError, parse_urdf};
+use seaband_vehicles::{Allocator, VehicleError, WarningKind, parse_urdf, parse_vehicle};
 
 fn thruster(i: usize, xyz: &str, rpy: &str) -> String {
     format!(
@@ -184,9 +184,27 @@ fn full_six_by_six_names_are_tolerated_and_cross_added_mass_flips_sign() {
     assert_eq!(m.m_a[(1, 3)], 0.5);
     assert_eq!(m.m_a[(3, 1)], 0.5);
     assert_eq!(m.m_a[(0, 3)], -0.25);
-    // Non-zero cross damping cannot be represented: an error, not a silent drop.
-    let err = parse_urdf(&demo_urdf("<xV>-1</xV>"), "six.urdf").unwrap_err();
-    assert!(err.to_string().contains("xV"), "{err}");
+    // Non-zero cross damping cannot be represented: dropped, with a warning
+    // when large. At unit speed the surge and sway damping are 30.5 and 50.25
+    // (quadratic only), scale √(30.5 · 50.25) = 39.1: xV = −1 is 2.6 %,
+    // xV = −5 is 12.8 %.
+    let v = parse_vehicle(&demo_urdf("<xV>-1</xV>"), "six.urdf").unwrap();
+    assert_eq!(v.model.d_linear, nalgebra::Vector4::zeros());
+    assert!(v.warnings.is_empty(), "{:?}", v.warnings);
+    let v = parse_vehicle(&demo_urdf("<xV>-5</xV>"), "six.urdf").unwrap();
+    assert_eq!(v.model.d_linear, nalgebra::Vector4::zeros());
+    match v.warnings.as_slice() {
+        [w] => {
+            assert_eq!(w.element, "xV");
+            // FLU → FRD flips the sign of X from v: the model's value is −5.
+            assert!(matches!(
+                w.kind,
+                WarningKind::LargeDroppedTerm { value, ratio, .. }
+                    if value == -5.0 && (ratio - 5.0 / (30.5f64 * 50.25).sqrt()).abs() < 1e-12
+            ));
+        }
+        other => panic!("expected one warning for xV, got {other:?}"),
+    }
 }
 
 #[test]
