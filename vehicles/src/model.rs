@@ -309,6 +309,39 @@ mod tests {
         }
     }
 
+    /// Every source of `C_A` keeps `C` skew-symmetric (no work), and the
+    /// variants select exactly the terms they name.
+    #[test]
+    fn added_mass_coriolis_variants() {
+        assert_eq!(
+            AddedMassCoriolis::default(),
+            AddedMassCoriolis::FromAddedMass
+        );
+        let base = argus_like();
+        let nu = Vector4::new(0.3, -0.2, 0.1, 0.4);
+        let other = Matrix4::from_diagonal(&Vector4::new(10.0, 20.0, 30.0, 1.0));
+        for source in [
+            AddedMassCoriolis::FromAddedMass,
+            AddedMassCoriolis::Off,
+            AddedMassCoriolis::FromMatrix(other),
+        ] {
+            let m = VehicleModel {
+                added_mass_coriolis: source.clone(),
+                ..base.clone()
+            };
+            let c = m.coriolis(&nu);
+            assert!((c + c.transpose()).abs().max() < 1e-12, "{source:?}");
+            assert!(nu.dot(&(c * nu)).abs() < 1e-12, "{source:?}");
+            let c_a = match source {
+                AddedMassCoriolis::FromAddedMass => coriolis_from_mass(&m.m_a, &nu),
+                AddedMassCoriolis::Off => Matrix4::zeros(),
+                AddedMassCoriolis::FromMatrix(ref a) => coriolis_from_mass(a, &nu),
+            };
+            assert_eq!(m.coriolis_added_mass(&nu), c_a);
+            assert!((c - (m.coriolis_rigid_body(&nu) + c_a)).abs().max() < 1e-12);
+        }
+    }
+
     #[test]
     fn damping_and_restoring_match_appendix_a() {
         let m = argus_like();

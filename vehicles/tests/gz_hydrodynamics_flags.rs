@@ -116,3 +116,31 @@ fn false_flags_change_nothing_and_a_bad_flag_is_an_error() {
         "{msg}"
     );
 }
+
+/// `<default_current>` is the world's: returned with the model (in NED), not
+/// folded into it. (Uses the new `parse_vehicle`; on the old code the element
+/// was dropped without a trace.)
+#[test]
+fn default_current_is_returned_for_the_world_not_applied_to_the_vehicle() {
+    let v = seaband_vehicles::parse_vehicle(
+        &rov("<default_current>0.2 0.5 0</default_current>"),
+        "current.urdf",
+    )
+    .unwrap();
+    // gz-sim's world is ENU: 0.2 m/s east, 0.5 m/s north → NED (0.5, 0.2, 0).
+    assert_eq!(
+        v.default_current_ned_m_s,
+        Some(nalgebra::Vector3::new(0.5, 0.2, 0.0))
+    );
+    assert_eq!(v.model, parse_urdf(&rov(""), "plain.urdf").unwrap());
+    let msg = seaband_vehicles::parse_vehicle(
+        &rov("<default_current>0.2 0.5</default_current>"),
+        "bad.urdf",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        msg.contains("default_current") && msg.contains("expected 3 numbers"),
+        "{msg}"
+    );
+}
