@@ -64,7 +64,7 @@ pub enum VehicleError {
     UnsupportedFormat {
         /// File or source name.
         source_name: String,
-        /// What the file is (e.g. "an MJCF (MuJoCo) model, root <mujoco>").
+        /// What the file is (e.g. "an MJCF (MuJoCo) model, root `<mujoco>`").
         found: String,
         /// The supported formats ([`crate::SUPPORTED_FORMATS`]).
         supported: &'static str,

@@ -2,15 +2,13 @@
 //! (paper Sec. 2: roll and pitch are passively stable and locked), with a
 //! warning for every large coefficient that the model cannot carry.
 //!
-//! Every format reader turns its coefficients into [`Term`]s first: body FRD,
+//! Every format reader turns its coefficients into terms first: body FRD,
 //! SI units, in the model's sign convention (positive = added inertia or
 //! dissipation). Then, with `i, j ∈ {u, v, w, r}`:
 //!
-//! | term | kept as |
-//! |---|---|
-//! | added mass `M_A[i][j]` (any `i, j`) | `VehicleModel::m_a[i][j]` |
-//! | linear damping `D[i][i]` | `d_linear[i]` |
-//! | quadratic damping `D[i][i]·|ν_i|` | `d_quadratic[i]` |
+//! * added mass `M_A` row `i`, column `j` (all 16 entries) → `VehicleModel::m_a`;
+//! * linear damping, diagonal → `d_linear`;
+//! * quadratic damping `ν_i abs(ν_i)`, diagonal → `d_quadratic`.
 //!
 //! Everything else is dropped:
 //! * roll and pitch rows and columns (`k, m`; `p, q`): the DOFs are locked. A
