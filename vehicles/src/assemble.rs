@@ -199,6 +199,20 @@ pub(crate) fn assemble(
         }
     };
 
+    // M = M_RB + M_A must be positive definite (its symmetric part), or
+    // Eq. (1) has no physical solution.
+    let m = rigid.m_rb() + m_a;
+    if (0.5 * (m + m.transpose())).cholesky().is_none() {
+        return Err(invalid(
+            "added mass",
+            format!(
+                "the mass matrix M = M_RB + M_A over [u, v, w, r] is not positive definite: \
+                 M = {:?}",
+                m.as_slice()
+            ),
+        ));
+    }
+
     let model = VehicleModel {
         name: body.name.clone(),
         m_rb: rigid.m_rb(),

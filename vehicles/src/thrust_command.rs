@@ -96,7 +96,12 @@ fn mul(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 { 0.0 } else { a * b }
 }
 
+/// Linear interpolation in a table sorted by input (as the loader builds it);
+/// for a hand-made table, extra entries of the longer list are ignored and a
+/// repeated input takes the later output, so it never panics nor divides by 0.
 fn table(input: &[f64], out: &[f64], x: f64) -> f64 {
+    let n = input.len().min(out.len());
+    let (input, out) = (&input[..n], &out[..n]);
     let (Some(&first), Some(&last)) = (input.first(), input.last()) else {
         return 0.0;
     };
@@ -104,11 +109,14 @@ fn table(input: &[f64], out: &[f64], x: f64) -> f64 {
         return out[0];
     }
     if x >= last {
-        return out[out.len() - 1];
+        return out[n - 1];
     }
     // First index with input > x; x lies in [input[i−1], input[i]).
-    let i = input.partition_point(|&v| v <= x);
+    let i = input.partition_point(|&v| v <= x).clamp(1, n - 1);
     let (x0, x1, y0, y1) = (input[i - 1], input[i], out[i - 1], out[i]);
+    if x1 <= x0 {
+        return y1;
+    }
     y0 + (y1 - y0) * (x - x0) / (x1 - x0)
 }
 
@@ -150,7 +158,8 @@ impl ThrustCommand {
     /// and uuv treat NaN commands as 0 as well).
     pub fn force_n(&self, command: f64) -> f64 {
         let u = if command.is_nan() { 0.0 } else { command };
-        let u = u.clamp(self.command_min, self.command_max);
+        // max/min, not clamp: clamp panics on an inverted range.
+        let u = u.max(self.command_min).min(self.command_max);
         self.clamp_force(mul(
             self.output_gain,
             self.conversion.convert(mul(self.input_gain, u)),
@@ -242,6 +251,23 @@ mod tests {
         assert_eq!(c.force_n(3.0), 3.0 * (9.0 - 4.0));
         assert_eq!(c.force_n(-2.0), 2.0 * (-4.0 + 1.0));
         assert_eq!(c.force_n(-0.5), 0.0);
+    }
+
+    #[test]
+    fn hand_made_commands_never_panic_nor_make_nan() {
+        let c = ThrustCommand {
+            command_min: 5.0,
+            command_max: -5.0, // inverted
+            ..uuv(ThrustConversion::Table {
+                input: vec![0.0, 0.0, 1.0],
+                force_n: vec![1.0, 2.0], // shorter, repeated input
+            })
+        };
+        for u in [-10.0, 0.0, 0.5, 10.0, f64::INFINITY, f64::NAN] {
+            assert!(!c.force_n(u).is_nan(), "{u}");
+        }
+        let (lo, hi) = c.force_range_n();
+        assert!(!lo.is_nan() && !hi.is_nan());
     }
 
     #[test]

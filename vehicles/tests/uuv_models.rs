@@ -246,6 +246,13 @@ fn bad_uuv_files_get_errors_that_name_the_problem() {
         ),
         (ARGUS_UUV.replace("54 0 0 0 0 0", "54 0 0 0 0"), "expected 36 numbers, found 35"),
         (
+            // |m_ur| = 1000 against m_uu = 144 and m_rr = 18.2: no mass matrix.
+            ARGUS_UUV
+                .replace("54 0 0 0 0 0", "54 0 0 0 0 1000")
+                .replace("0 0 0 0 0 5.2", "1000 0 0 0 0 5.2"),
+            "not positive definite",
+        ),
+        (
             ARGUS_UUV.replace("<type>fossen</type>", "<type>sphere</type>"),
             "hydrodynamic model type \"sphere\"",
         ),
