@@ -19,12 +19,14 @@ pub enum Controller {
 }
 
 impl Controller {
-    /// A GSTA controller for `model`.
+    /// A GSTA controller for the nominal `model` (not the plant: see
+    /// [`Gsta::new`]).
     pub fn gsta(params: GstaParams, model: &VehicleModel) -> Result<Self, AutopilotError> {
         Ok(Self::Gsta(Box::new(Gsta::new(params, model)?)))
     }
 
-    /// A PI + sliding-mode controller for `model`.
+    /// A PI + sliding-mode controller for the nominal `model` (not the
+    /// plant: see [`PiSlidingMode::new`]).
     pub fn pi_sliding_mode(
         params: PiSlidingModeParams,
         model: &VehicleModel,

@@ -44,6 +44,38 @@
 //! group the next one is accepted regardless, so a filter that has drifted
 //! (e.g. after a long outage with an over-confident `P`) cannot lock itself
 //! out.
+//!
+//! **Out-of-sequence measurements** (issue 10 §1.10). Each measurement is
+//! fused at the time it was taken ([`Ekf::update_at`]), not when it arrives:
+//! a USBL fix that arrives 1 s late describes where the vehicle *was*. We use
+//! re-propagation from a stored history, the approach of ROS
+//! `robot_localization` (Moore & Stouch 2014; its `smooth_lagged_data` and
+//! `history_length` options: a measurement older than the filter's time is
+//! inserted into the history, the filter goes back to the last state before
+//! it and processes every measurement since again). The filter keeps, for
+//! each prediction step of the last
+//! [`HistoryParams::max_latency_s`] seconds, the state, covariance and
+//! gating counters at the step's start, the step's `τ̂` and the measurements
+//! fused during it. A late measurement is inserted at its time; the filter
+//! restarts from the snapshot before it and re-runs the predictions (split
+//! at the measurement's time) and every later measurement. The result is the
+//! filter that would have run had every measurement arrived on time (tested
+//! to the bit for fixes taken at a step boundary). The alternative, a direct
+//! out-of-sequence update by retrodiction (Bar-Shalom 2002, "Update with
+//! out-of-sequence measurements in tracking: exact solution"), is exact for
+//! a linear model; for this nonlinear model with gating and several sensors
+//! that can be late, re-propagation is simpler and keeps later gating
+//! decisions consistent. The cost is one replay of at most
+//! `max_latency_s` of predictions per late measurement; the memory is a
+//! ring buffer of [`HistoryParams::max_steps`] steps allocated once, at
+//! [`Ekf::new`] (no allocation per step while at most
+//! [`HistoryParams::measurements_per_step`] groups arrive in one step).
+//! Measurements older than the history are dropped and reported
+//! ([`UpdateOutcome::too_old`]). Later measurements are re-gated during a
+//! replay; only the late measurement's outcome is reported.
+
+use alloc::collections::VecDeque;
+use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector, Matrix4, SMatrix, SVector, Vector4};
 use seaband_vehicles::VehicleModel;
@@ -91,6 +123,52 @@ impl Default for GateParams {
     }
 }
 
+/// The history kept for out-of-sequence measurements (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HistoryParams {
+    /// Oldest measurement fused, as an age relative to the filter's time
+    /// (s), `≥ 0`; `0` disables the history (late measurements are then
+    /// dropped as too old). Default `2.0` (the simulator accepts latencies up
+    /// to 10 s: size it from the largest configured sensor latency).
+    pub max_latency_s: f64,
+    /// Prediction steps kept (−), `≥ 1` when the history is on; the buffer is
+    /// allocated once. It must be at least one more than `max_latency_s` ×
+    /// the prediction rate, or the oldest steps are dropped before
+    /// `max_latency_s` (64 covers 2 s at up to 31.5 Hz). Default `64`. Each
+    /// step takes 1.8 kB with 4 measurement slots (x86-64), so the default
+    /// history is about 116 kB; on a microcontroller size it to the latency.
+    pub max_steps: usize,
+    /// Measurement groups per step kept without reallocating (−). Default
+    /// `4` (one current group per step and a few late ones).
+    pub measurements_per_step: usize,
+}
+
+impl Default for HistoryParams {
+    fn default() -> Self {
+        Self {
+            max_latency_s: 2.0,
+            max_steps: 64,
+            measurements_per_step: 4,
+        }
+    }
+}
+
+impl HistoryParams {
+    /// No history: every measurement is fused at the filter's current time
+    /// or dropped.
+    pub fn disabled() -> Self {
+        Self {
+            max_latency_s: 0.0,
+            max_steps: 0,
+            measurements_per_step: 0,
+        }
+    }
+
+    fn enabled(&self) -> bool {
+        self.max_latency_s > 0.0 && self.max_steps > 0
+    }
+}
+
 /// EKF tuning. Vectors are diagonals in state order
 /// `[x, y, z, ψ, u, v, w, r, b_x, b_y, b_z, b_N]` or channel order
 /// `[x_usbl, y_usbl, z, ψ, u, v, w, r]`.
@@ -114,6 +192,9 @@ pub struct EkfParams {
     pub max_step_s: f64,
     /// Innovation gates.
     pub gate: GateParams,
+    /// History for out-of-sequence measurements. Default
+    /// [`HistoryParams::default`].
+    pub history: HistoryParams,
 }
 
 impl EkfParams {
@@ -141,6 +222,7 @@ impl EkfParams {
             ]),
             max_step_s: 0.1,
             gate: GateParams::default(),
+            history: HistoryParams::default(),
         }
     }
 
@@ -166,7 +248,18 @@ impl EkfParams {
         check_positive(
             "EkfParams.gate",
             &[g.usbl, g.depth, g.heading, g.dvl, g.gyro],
-        )
+        )?;
+        check_non_negative(
+            "EkfParams.history.max_latency_s",
+            &[self.history.max_latency_s],
+        )?;
+        if self.history.max_latency_s > 0.0 && self.history.max_steps == 0 {
+            return Err(AutopilotError::InvalidParameter {
+                field: "EkfParams.history.max_steps",
+                reason: "must be >= 1 when max_latency_s > 0".into(),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -224,6 +317,17 @@ impl ChannelSet {
         !(self.usbl || self.depth || self.heading || self.dvl || self.gyro)
     }
 
+    /// The groups present in `m`.
+    pub fn of(m: &Measurements) -> Self {
+        Self {
+            usbl: m.usbl_xy.is_some(),
+            depth: m.depth.is_some(),
+            heading: m.heading.is_some(),
+            dvl: m.dvl_uvw.is_some(),
+            gyro: m.gyro_r.is_some(),
+        }
+    }
+
     fn set(&mut self, g: Group) {
         match g {
             Group::Usbl => self.usbl = true,
@@ -248,6 +352,11 @@ pub struct UpdateOutcome {
     pub nis: [Option<f64>; 5],
     /// `P` had to be repaired to stay positive definite.
     pub covariance_repaired: bool,
+    /// Groups taken before the filter's time and fused at their own time by
+    /// re-propagation (whether used or gated).
+    pub late: ChannelSet,
+    /// Groups older than the history, dropped.
+    pub too_old: ChannelSet,
 }
 
 /// The estimate, split into its parts.
@@ -305,6 +414,30 @@ impl Group {
     }
 }
 
+/// Two times closer than this (s) are the same time: no prediction between.
+const TIME_EPS_S: f64 = 1e-9;
+
+/// What a replay restarts from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Snapshot {
+    x: Vector12,
+    p: Matrix12,
+    rejections: [u32; 5],
+}
+
+/// One prediction step of the history: the state at its start `t0_s`
+/// (before any measurement taken at or after `t0_s`), its input, and the
+/// measurements taken in `[t0_s, t0_s + dt_s)`, in time order.
+#[derive(Debug, Clone)]
+struct Step {
+    t0_s: f64,
+    start: Snapshot,
+    /// `0` for the open (current) step.
+    dt_s: f64,
+    tau_hat: Vector4<f64>,
+    measurements: Vec<(f64, Measurements)>,
+}
+
 /// The extended Kalman filter of Sec. 4.3.
 #[derive(Debug, Clone)]
 pub struct Ekf {
@@ -314,6 +447,11 @@ pub struct Ekf {
     x: Vector12,
     p: Matrix12,
     rejections: [u32; 5],
+    /// The filter's time (s): the sum of the predictions since the (re)start.
+    time_s: f64,
+    /// Oldest first; the last one is the open step at `time_s`. Empty when
+    /// the history is disabled.
+    history: VecDeque<Step>,
 }
 
 impl Ekf {
@@ -327,14 +465,124 @@ impl Ekf {
             .try_inverse()
             .ok_or_else(|| AutopilotError::Model("singular mass matrix".into()))?;
         let p0 = Matrix12::from_diagonal(&params.initial_std.component_mul(&params.initial_std));
-        Ok(Self {
+        let h = params.history;
+        let mut ekf = Self {
             params,
             model: model.clone(),
             m_inv,
             x: Vector12::zeros(),
             p: p0,
             rejections: [0; 5],
-        })
+            time_s: 0.0,
+            history: VecDeque::with_capacity(if h.enabled() { h.max_steps + 1 } else { 0 }),
+        };
+        ekf.restart_history();
+        Ok(ekf)
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            x: self.x,
+            p: self.p,
+            rejections: self.rejections,
+        }
+    }
+
+    fn restore(&mut self, s: &Snapshot) {
+        self.x = s.x;
+        self.p = s.p;
+        self.rejections = s.rejections;
+    }
+
+    /// Clears the history and opens a step at the current time and state.
+    fn restart_history(&mut self) {
+        let h = self.params.history;
+        if !h.enabled() {
+            self.history.clear();
+            return;
+        }
+        let mut step = self.history.pop_back().unwrap_or_else(|| Step {
+            t0_s: 0.0,
+            start: self.snapshot(),
+            dt_s: 0.0,
+            tau_hat: Vector4::zeros(),
+            measurements: Vec::with_capacity(h.measurements_per_step),
+        });
+        self.history.clear();
+        step.t0_s = self.time_s;
+        step.start = self.snapshot();
+        step.dt_s = 0.0;
+        step.tau_hat = Vector4::zeros();
+        step.measurements.clear();
+        self.history.push_back(step);
+    }
+
+    /// Closes the open step with the prediction just made (`dt`, `tau_hat`),
+    /// opens the next one and drops what is older than the history.
+    fn record_prediction(&mut self, dt: f64, tau_hat: &Vector4<f64>) {
+        let h = self.params.history;
+        if !h.enabled() {
+            return;
+        }
+        if let Some(open) = self.history.back_mut() {
+            open.dt_s = dt;
+            open.tau_hat = *tau_hat;
+        }
+        // Keep a step while a measurement inside it could still be accepted.
+        let oldest_s = self.time_s - h.max_latency_s;
+        let mut reuse = None;
+        while let Some(front) = self.history.front() {
+            let too_many = self.history.len() > h.max_steps;
+            if too_many || front.t0_s + front.dt_s < oldest_s - TIME_EPS_S {
+                reuse = self.history.pop_front();
+            } else {
+                break;
+            }
+        }
+        let mut step = reuse.unwrap_or_else(|| Step {
+            t0_s: 0.0,
+            start: self.snapshot(),
+            dt_s: 0.0,
+            tau_hat: Vector4::zeros(),
+            measurements: Vec::with_capacity(h.measurements_per_step),
+        });
+        step.t0_s = self.time_s;
+        step.start = self.snapshot();
+        step.dt_s = 0.0;
+        step.tau_hat = Vector4::zeros();
+        step.measurements.clear();
+        self.history.push_back(step);
+    }
+
+    /// The filter's time (s): the start time plus every prediction's `dt`.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The oldest measurement time (s) that [`Self::update_at`] still fuses
+    /// (`time_s` when the history is disabled).
+    pub fn oldest_fusable_time_s(&self) -> f64 {
+        match self.history.front() {
+            Some(front) if self.params.history.enabled() => front
+                .t0_s
+                .max(self.time_s - self.params.history.max_latency_s),
+            _ => self.time_s,
+        }
+    }
+
+    /// Restarts at `state` and time `time_s` (s) with covariance
+    /// `diag(initial_std²)`, and clears the history.
+    pub fn reset_at(&mut self, time_s: f64, state: &EkfState) -> Result<(), AutopilotError> {
+        if !time_s.is_finite() {
+            return Err(AutopilotError::InvalidInput {
+                field: "time_s",
+                reason: "non-finite time".into(),
+            });
+        }
+        self.reset(state)?;
+        self.time_s = time_s;
+        self.restart_history();
+        Ok(())
     }
 
     /// The parameters.
@@ -360,6 +608,7 @@ impl Ekf {
         let s = self.params.initial_std;
         self.p = Matrix12::from_diagonal(&s.component_mul(&s));
         self.rejections = [0; 5];
+        self.restart_history();
         Ok(())
     }
 
@@ -425,10 +674,20 @@ impl Ekf {
     }
 
     /// Time update over `dt` (s) with the estimated control force `tau_hat`
-    /// (N, N·m; e.g. from the thrusters' measured RPM, Sec. 4.3).
+    /// (N, N·m; e.g. from the thrusters' measured RPM, Sec. 4.3). Advances
+    /// [`Self::time_s`] by `dt` and records the step in the history.
     ///
     /// Bad input is an error and leaves the filter unchanged.
     pub fn predict(&mut self, dt: f64, tau_hat: &Vector4<f64>) -> Result<(), AutopilotError> {
+        self.propagate(dt, tau_hat)?;
+        self.time_s += dt;
+        self.record_prediction(dt, tau_hat);
+        Ok(())
+    }
+
+    /// The numerical time update of [`Self::predict`], without the clock and
+    /// the history.
+    fn propagate(&mut self, dt: f64, tau_hat: &Vector4<f64>) -> Result<(), AutopilotError> {
         check_dt(dt)?;
         if !tau_hat.iter().all(|v| v.is_finite()) {
             return Err(AutopilotError::InvalidInput {
@@ -467,8 +726,107 @@ impl Ekf {
         Ok(())
     }
 
-    /// Measurement update with whichever channels arrived.
+    /// Measurement update with whichever channels arrived, all taken now
+    /// (at [`Self::time_s`]): [`Self::update_at`] at the filter's time.
     pub fn update(&mut self, m: &Measurements) -> UpdateOutcome {
+        self.update_at(self.time_s, m)
+    }
+
+    /// Measurement update with channels all taken at `time_s` (s, on the
+    /// filter's clock, [`Self::time_s`]).
+    ///
+    /// * `time_s` at or after the filter's time (within 1 ns, or later: a
+    ///   clock ahead of the filter's): fused now, as [`Self::update`].
+    /// * Earlier, but not older than [`Self::oldest_fusable_time_s`]: fused
+    ///   at `time_s` by re-propagation from the history (module docs);
+    ///   the groups are reported in [`UpdateOutcome::late`].
+    /// * Older, or a non-finite `time_s`: dropped, reported in
+    ///   [`UpdateOutcome::too_old`] (non-finite: [`UpdateOutcome::invalid`]).
+    pub fn update_at(&mut self, time_s: f64, m: &Measurements) -> UpdateOutcome {
+        if !time_s.is_finite() {
+            return UpdateOutcome {
+                invalid: ChannelSet::of(m),
+                ..UpdateOutcome::default()
+            };
+        }
+        if time_s >= self.time_s - TIME_EPS_S {
+            let out = self.fuse(m);
+            if let Some(open) = self.history.back_mut() {
+                open.measurements.push((self.time_s, *m));
+            }
+            return out;
+        }
+        if !self.params.history.enabled() || time_s < self.oldest_fusable_time_s() - TIME_EPS_S {
+            return UpdateOutcome {
+                too_old: ChannelSet::of(m),
+                ..UpdateOutcome::default()
+            };
+        }
+        // The step that contains `time_s` (the open step starts at the
+        // filter's time, so it is a closed one).
+        let Some(k) = self
+            .history
+            .iter()
+            .rposition(|s| s.t0_s <= time_s + TIME_EPS_S)
+        else {
+            return UpdateOutcome {
+                too_old: ChannelSet::of(m),
+                ..UpdateOutcome::default()
+            };
+        };
+        let pos = {
+            let ms = &self.history[k].measurements;
+            ms.iter()
+                .position(|(t, _)| *t > time_s + TIME_EPS_S)
+                .unwrap_or(ms.len())
+        };
+        let t_insert = time_s.max(self.history[k].t0_s);
+        self.history[k].measurements.insert(pos, (t_insert, *m));
+        let mut out = self.replay_from(k, pos);
+        out.late = ChannelSet::of(m);
+        out
+    }
+
+    /// Re-runs the history from the start of step `k`; returns the outcome
+    /// of measurement `target` of step `k`.
+    fn replay_from(&mut self, k: usize, target: usize) -> UpdateOutcome {
+        let start = self.history[k].start;
+        self.restore(&start);
+        let mut result = UpdateOutcome::default();
+        let mut steps = core::mem::take(&mut self.history);
+        for (i, step) in steps.iter_mut().enumerate().skip(k) {
+            if i > k {
+                step.start = self.snapshot();
+            }
+            let mut t = step.t0_s;
+            for (j, (tm, mm)) in step.measurements.iter().enumerate() {
+                if *tm - t > TIME_EPS_S {
+                    // Bad input was rejected when the step was first run.
+                    let _ = self.propagate(*tm - t, &step.tau_hat);
+                    t = *tm;
+                }
+                let o = self.fuse(mm);
+                if i == k && j == target {
+                    result = o;
+                }
+            }
+            // The rest of the step; exactly the recorded `dt` when it was not
+            // split (`t0 + dt − t0` need not round to `dt`).
+            let rest = if t == step.t0_s {
+                step.dt_s
+            } else {
+                step.dt_s - (t - step.t0_s)
+            };
+            if step.dt_s > 0.0 && rest > TIME_EPS_S {
+                let _ = self.propagate(rest, &step.tau_hat);
+            }
+        }
+        self.history = steps;
+        result
+    }
+
+    /// The measurement update of [`Self::update`], on the current state.
+    fn fuse(&mut self, m: &Measurements) -> UpdateOutcome {
         let mut out = UpdateOutcome::default();
         let r = self.params.r_diag;
         let gate = self.params.gate;
@@ -783,5 +1141,153 @@ mod tests {
         );
         // G = E Q Eᵀ
         assert_eq!(p.process_noise_density()[4], 12.0);
+        let h = HistoryParams::default();
+        assert_eq!(p.history, h);
+        assert_eq!(
+            (h.max_latency_s, h.max_steps, h.measurements_per_step),
+            (2.0, 64, 4)
+        );
+        assert!(!HistoryParams::disabled().enabled());
+    }
+
+    fn all_channels(k: usize) -> Measurements {
+        let x = k as f64;
+        Measurements {
+            usbl_xy: None,
+            depth: Some(0.01 * x),
+            heading: Some(0.002 * x),
+            dvl_uvw: Some([0.1 + 0.001 * x, 0.0, -0.002]),
+            gyro_r: Some(0.001),
+        }
+    }
+
+    fn usbl(x: f64) -> Measurements {
+        Measurements {
+            usbl_xy: Some([x, -0.5 * x]),
+            ..Default::default()
+        }
+    }
+
+    fn assert_same(a: &Ekf, b: &Ekf) {
+        assert_eq!(a.state_vector(), b.state_vector());
+        assert_eq!(a.covariance(), b.covariance());
+        assert_eq!(a.time_s(), b.time_s());
+    }
+
+    #[test]
+    fn a_late_fix_gives_the_filter_that_had_it_on_time() {
+        let tau = Vector4::new(60.0, 5.0, 2.0, 1.0);
+        // On time: the fix at step 3 (t = 0.3 s), after that step's other channels.
+        let mut on_time = filter();
+        for k in 0..15 {
+            if k > 0 {
+                on_time.predict(0.1, &tau).unwrap();
+            }
+            on_time.update(&all_channels(k));
+            if k == 3 {
+                on_time.update(&usbl(1.5));
+            }
+        }
+        // Late: the same fix arrives at step 13 (1.0 s later), stamped 0.3 s.
+        let mut late = filter();
+        for k in 0..15 {
+            if k > 0 {
+                late.predict(0.1, &tau).unwrap();
+            }
+            late.update(&all_channels(k));
+            if k == 13 {
+                let t = late.history[3].t0_s; // 0.1 + 0.1 + 0.1 on the filter's clock
+                let out = late.update_at(t, &usbl(1.5));
+                assert!(out.late.usbl && out.used.usbl && out.too_old.is_empty());
+            }
+        }
+        assert_same(&on_time, &late);
+        // As if current, it would be different.
+        let mut wrong = filter();
+        for k in 0..15 {
+            if k > 0 {
+                wrong.predict(0.1, &tau).unwrap();
+            }
+            wrong.update(&all_channels(k));
+            if k == 13 {
+                wrong.update(&usbl(1.5));
+            }
+        }
+        assert!((wrong.state_vector() - on_time.state_vector()).norm() > 1e-3);
+    }
+
+    #[test]
+    fn a_fix_inside_a_step_splits_the_prediction_there() {
+        let tau = Vector4::new(60.0, 5.0, 2.0, 1.0);
+        // Reference: predictions of 0.1, 0.1, then 0.03 + the fix + 0.07, ...
+        let mut split = filter();
+        split.predict(0.1, &tau).unwrap();
+        split.predict(0.1, &tau).unwrap();
+        split.predict(0.03, &tau).unwrap();
+        split.update(&usbl(0.8));
+        split.predict(0.07, &tau).unwrap();
+        for _ in 0..5 {
+            split.predict(0.1, &tau).unwrap();
+        }
+        let mut late = filter();
+        for _ in 0..8 {
+            late.predict(0.1, &tau).unwrap();
+        }
+        let t = late.history[2].t0_s + 0.03;
+        let out = late.update_at(t, &usbl(0.8));
+        assert!(out.late.usbl && out.used.usbl);
+        // The same operations on the same numbers, but the clock of `split`
+        // added 0.03 + 0.07, so allow for rounding in the step lengths.
+        let p_scale = split.covariance().amax();
+        assert!((split.state_vector() - late.state_vector()).amax() < 1e-12);
+        assert!((split.covariance() - late.covariance()).amax() < 1e-12 * p_scale);
+    }
+
+    #[test]
+    fn too_old_invalid_and_future_times_and_a_bounded_history() {
+        let tau = Vector4::new(30.0, 0.0, 0.0, 0.0);
+        let mut ekf = filter();
+        let cap = ekf.history.capacity();
+        for k in 0..500 {
+            ekf.predict(0.1, &tau).unwrap();
+            ekf.update(&all_channels(k));
+            assert!(ekf.history.len() <= ekf.params.history.max_steps + 1);
+        }
+        // 2 s of history at 10 Hz: the 20 closed steps of [48, 50) s, the one
+        // ending at 48 s (kept while a fix at exactly 48 s is accepted) and
+        // the open one; the buffer never grew.
+        assert_eq!(ekf.history.len(), 22);
+        assert_eq!(ekf.history.capacity(), cap);
+        assert!((ekf.time_s() - 50.0).abs() < 1e-9);
+        assert!((ekf.oldest_fusable_time_s() - 48.0).abs() < 1e-9);
+        let before = (*ekf.state_vector(), *ekf.covariance());
+        let out = ekf.update_at(47.5, &usbl(3.0));
+        assert!(out.too_old.usbl && out.used.is_empty());
+        let out = ekf.update_at(f64::NAN, &usbl(3.0));
+        assert!(out.invalid.usbl && out.used.is_empty());
+        assert_eq!((*ekf.state_vector(), *ekf.covariance()), before);
+        // A time ahead of the filter's clock: fused now.
+        let mut now = ekf.clone();
+        let a = ekf.update_at(ekf.time_s() + 0.05, &usbl(3.0));
+        let b = now.update(&usbl(3.0));
+        assert!(a.used.usbl && a.late.is_empty());
+        assert_eq!(a, b);
+        assert_same(&ekf, &now);
+        // Without a history a late fix is dropped.
+        let mut p = EkfParams::field();
+        p.history = HistoryParams::disabled();
+        let mut off = Ekf::new(&builtin::argus_mini(), p).unwrap();
+        off.predict(0.1, &tau).unwrap();
+        assert!(off.update_at(0.05, &usbl(1.0)).too_old.usbl);
+        assert!(off.history.is_empty());
+        // Bad history parameters.
+        p.history = HistoryParams {
+            max_latency_s: 1.0,
+            max_steps: 0,
+            measurements_per_step: 4,
+        };
+        assert!(Ekf::new(&builtin::argus_mini(), p).is_err());
+        p.history.max_latency_s = f64::NAN;
+        assert!(Ekf::new(&builtin::argus_mini(), p).is_err());
     }
 }

@@ -22,13 +22,21 @@
 //!   sliding-mode heading controller of Sec. 5.2.1.
 //! * [`Controller`] — either of the two, for the GNC loop to hold.
 //! * [`Ekf`] — the 12-state EKF `[η, ν, b]` of Sec. 4.3 with the tuning of
-//!   Sec. 6.2 ([`EkfParams::field`]), asynchronous [`Measurements`],
-//!   innovation gating and a covariance kept symmetric positive definite.
-//! * [`ModelPerturbation`] — the estimator's model is the simulator's
-//!   [`seaband_vehicles::VehicleModel`], optionally perturbed.
+//!   Sec. 6.2 ([`EkfParams::field`]), asynchronous [`Measurements`] fused
+//!   at the time they were taken ([`Ekf::update_at`]: late ones by
+//!   re-propagation from a bounded history, [`HistoryParams`]), innovation
+//!   gating and a covariance kept symmetric positive definite.
+//! * [`ModelPerturbation`] — the estimator's and the controllers' models are
+//!   a nominal [`seaband_vehicles::VehicleModel`] given by their user, e.g.
+//!   the simulator's with identification errors; they never see the plant.
+//! * [`ThrustAllocator`] — fault-tolerant thrust allocation over the working
+//!   thrusters (box-constrained least squares, active set), per-thruster
+//!   [`ThrusterHealth`], the achievable [`TauEnvelope`] and the steady
+//!   speeds it allows ([`SpeedEnvelope`]); the plain `f = Bᵀ(BBᵀ)⁻¹τ` with
+//!   clipping as [`AllocationMode::PseudoInverse`].
 //!
 //! It is not the guidance law (that is `seaband_planner::guidance`) nor the
-//! thruster allocation and limits (`seaband_vehicles`).
+//! rate limiter of the thrusters (`seaband_vehicles::ThrusterLimiter`).
 //!
 //! ```
 //! use nalgebra::{Matrix4, Vector3, Vector4};
@@ -60,6 +68,7 @@
 
 extern crate alloc;
 
+mod allocation;
 mod angle;
 mod controller;
 mod ekf;
@@ -71,11 +80,15 @@ mod model;
 mod pi_smc;
 mod reference;
 
+pub use allocation::{
+    Allocation, AllocationMode, AllocatorParams, MAX_THRUSTERS, SpeedEnvelope, TauEnvelope,
+    ThrustAllocator, ThrusterHealth, steady_speed,
+};
 pub use angle::{unwrap_towards, wrap_angle};
 pub use controller::Controller;
 pub use ekf::{
-    ChannelSet, Ekf, EkfParams, EkfState, GateParams, Matrix12, Measurements, UpdateOutcome,
-    Vector8, Vector12,
+    ChannelSet, Ekf, EkfParams, EkfState, GateParams, HistoryParams, Matrix12, Measurements,
+    UpdateOutcome, Vector8, Vector12,
 };
 pub use error::AutopilotError;
 pub use feedback::{ControlFeedback, ControlReference};

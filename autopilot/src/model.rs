@@ -1,8 +1,11 @@
 //! The autopilot's view of the vehicle model: the estimator's and the
-//! controllers' `M̂, D̂(ν), Ĉ(ν), ĝ` come from the same
-//! [`seaband_vehicles::VehicleModel`] as the simulator's (Sec. 6.2: "chosen
-//! similar to the simulation model parameters"), optionally perturbed with
-//! [`ModelPerturbation`], since a real EKF never has the true model.
+//! controllers' `M̂, D̂(ν), Ĉ(ν), ĝ` are a **nominal**
+//! [`seaband_vehicles::VehicleModel`] that their user supplies. In
+//! simulation it is made from the simulator's model (Sec. 6.2: "chosen
+//! similar to the simulation model parameters") with the errors of
+//! [`ModelPerturbation`], since neither a real EKF nor a real controller has
+//! the true plant (issue 10 §1.7). Which perturbation a run uses is decided
+//! by the crate that builds the GNC loop, not here.
 
 use nalgebra::{DMatrix, Vector4};
 use seaband_vehicles::VehicleModel;

@@ -112,7 +112,15 @@ pub struct PiSlidingMode {
 }
 
 impl PiSlidingMode {
-    /// A controller for `model` (yaw equivalent control, feedforward, limits).
+    /// A controller for the nominal `model` (yaw equivalent control,
+    /// feedforward, limits).
+    ///
+    /// `model` is the controller's **nominal** model `M̂, D̂(ν), Ĉ(ν), ĝ` and
+    /// thruster layout, supplied by the caller: what the vehicle's designers
+    /// believe, never the simulator's plant (issue 10 §1.7: a controller does
+    /// not know the true plant). In simulation build it from the plant with
+    /// [`crate::ModelPerturbation`], e.g. the estimator's model. The
+    /// controller keeps its own copy; it never sees the plant.
     pub fn new(params: PiSlidingModeParams, model: &VehicleModel) -> Result<Self, AutopilotError> {
         params.validate()?;
         check_model(model)?;

@@ -193,3 +193,52 @@ fn raw_surge_step_without_reference_model_and_sway_heave_steps() {
         );
     }
 }
+
+/// Issue 10 §1.7: the controller gets a nominal model, not the plant. With
+/// the GSTA's model wrong by `ModelPerturbation::typical()` (added mass
+/// +20 %, linear damping −15 %, quadratic +10 %, buoyancy +0.5 N) the true
+/// Argus still tracks: the disturbance estimate `d̂` absorbs the model
+/// error. The figures of both runs are printed (`--nocapture`).
+#[test]
+fn a_wrong_nominal_model_still_tracks_in_waves_and_current() {
+    let plant_model = builtin::argus_mini();
+    let nominal = seaband_autopilot::ModelPerturbation::typical()
+        .apply(&plant_model)
+        .unwrap();
+    assert_ne!(nominal, plant_model);
+    let psi_d = 45f64.to_radians();
+    let mut results = Vec::new();
+    for (name, ctrl_model) in [
+        ("true model", &plant_model),
+        ("nominal (typical error)", &nominal),
+    ] {
+        let plant = Plant::new(plant_model.clone(), 2.0, Environment::section_5_1_1(7));
+        let c = Controller::gsta(GstaParams::simulation(), ctrl_model).unwrap();
+        let mut cl = ClosedLoop::new(plant, c, 1.0 / 30.0);
+        let log = cl.run(120.0, |t| {
+            Vector4::new(if t >= 1.0 { 0.25 } else { 0.0 }, 0.0, 0.0, psi_d)
+        });
+        let tail: Vec<_> = log.iter().filter(|s| s.t >= 40.0).collect();
+        let n = tail.len() as f64;
+        let mean_u = tail.iter().map(|s| s.nu[0] - 0.25).sum::<f64>() / n;
+        let rms_u = (tail.iter().map(|s| (s.nu[0] - 0.25).powi(2)).sum::<f64>() / n).sqrt();
+        let max_psi = tail
+            .iter()
+            .map(|s| wrap_angle(s.eta[3] - psi_d).abs().to_degrees())
+            .fold(0.0, f64::max);
+        println!(
+            "GSTA with the {name}: mean u error {mean_u:.4} m/s, RMS {rms_u:.4} m/s, \
+             max |ψ error| {max_psi:.3}°"
+        );
+        results.push((mean_u, rms_u, max_psi));
+    }
+    let (mean_u, rms_u, max_psi) = results[1];
+    assert!(mean_u.abs() < 0.01, "{mean_u}");
+    assert!(max_psi < 2.0, "{max_psi}");
+    // Tracking is not much worse than with the true model.
+    assert!(
+        rms_u < 1.5 * results[0].1 + 0.005,
+        "{rms_u} vs {}",
+        results[0].1
+    );
+}
