@@ -57,6 +57,15 @@ impl Controller {
         }
     }
 
+    /// Replaces the controller's output limits (N, N, N, N·m); see
+    /// [`Gsta::set_tau_max`] and [`PiSlidingMode::set_tau_max`].
+    pub fn set_tau_max(&mut self, tau_max: &Vector4<f64>) -> Result<(), AutopilotError> {
+        match self {
+            Self::Gsta(c) => c.set_tau_max(tau_max),
+            Self::PiSlidingMode(c) => c.set_tau_max(tau_max),
+        }
+    }
+
     /// Clears integral states.
     pub fn reset(&mut self) {
         match self {

@@ -262,6 +262,21 @@ impl Gsta {
         self.tau_max
     }
 
+    /// Replaces the output limits (N, N, N, N·m), e.g. with
+    /// [`crate::TauEnvelope::symmetric_limit`] after a thruster fault; the
+    /// integral state is clamped to the new range.
+    ///
+    /// # Errors
+    /// A non-finite or non-positive entry; the limits are then unchanged.
+    pub fn set_tau_max(&mut self, tau_max: &Vector4<f64>) -> Result<(), AutopilotError> {
+        check_positive("Gsta.tau_max", tau_max.as_slice())?;
+        self.tau_max = *tau_max;
+        for i in 0..4 {
+            self.sigma_int[i] = self.sigma_int[i].clamp(-tau_max[i], tau_max[i]);
+        }
+        Ok(())
+    }
+
     /// Diagnostics of the last update.
     pub fn status(&self) -> &GstaStatus {
         &self.status
@@ -499,5 +514,29 @@ mod tests {
         assert!((phi2(0.25, 10.0, Phi2Form::Moreno) - 33.0).abs() < 1e-12);
         assert_eq!(phi1(0.0, 3.0), 0.0);
         assert_eq!(phi2(0.0, 3.0, Phi2Form::Paper), 0.0);
+    }
+
+    #[test]
+    fn output_limits_can_shrink_after_a_fault() {
+        let model = seaband_vehicles::builtin::argus_mini();
+        let mut g = Gsta::new(GstaParams::simulation(), &model).unwrap();
+        let fb =
+            ControlFeedback::from_state(&Vector4::zeros(), &Vector4::zeros(), &Vector4::zeros());
+        let r = ControlReference::constant(nalgebra::Vector3::new(1.0, 0.0, 0.0), 0.0);
+        for _ in 0..200 {
+            g.update(0.1, &fb, &r).unwrap();
+        }
+        let lim = Vector4::new(80.0, 40.0, 100.0, 14.0);
+        assert!(g.set_tau_max(&Vector4::new(80.0, 0.0, 1.0, 1.0)).is_err());
+        assert!(
+            g.set_tau_max(&Vector4::new(f64::NAN, 1.0, 1.0, 1.0))
+                .is_err()
+        );
+        assert_ne!(g.tau_max(), lim);
+        g.set_tau_max(&lim).unwrap();
+        assert_eq!(g.tau_max(), lim);
+        let tau = g.update(0.1, &fb, &r).unwrap();
+        assert!((0..4).all(|i| tau[i].abs() <= lim[i]), "{tau}");
+        assert!(tau[0] == 80.0 && g.status().sigma_int[0] <= 80.0);
     }
 }

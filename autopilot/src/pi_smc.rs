@@ -112,6 +112,17 @@ pub struct PiSlidingMode {
 }
 
 impl PiSlidingMode {
+    /// Replaces the output limits (N, N, N, N·m), e.g. with
+    /// [`crate::TauEnvelope::symmetric_limit`] after a thruster fault.
+    ///
+    /// # Errors
+    /// A non-finite or non-positive entry; the limits are then unchanged.
+    pub fn set_tau_max(&mut self, tau_max: &Vector4<f64>) -> Result<(), AutopilotError> {
+        check_positive("PiSlidingMode.tau_max", tau_max.as_slice())?;
+        self.tau_max = *tau_max;
+        Ok(())
+    }
+
     /// A controller for the nominal `model` (yaw equivalent control,
     /// feedforward, limits).
     ///

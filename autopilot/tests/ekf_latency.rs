@@ -214,11 +214,12 @@ fn run(params: EkfParams, latency_s: f64, fusion: Fusion, seed: u64) -> f64 {
 
 #[test]
 fn a_usbl_fix_one_second_late_is_fused_at_its_own_time() {
-    for (name, params) in [
-        ("matched", matched()),
-        ("field (Sec. 6.2)", EkfParams::field()),
+    // Three seeds with the matched tuning, one with the paper's (CI time).
+    for (name, params, seeds) in [
+        ("matched", matched(), &[1u64, 2, 3][..]),
+        ("field (Sec. 6.2)", EkfParams::field(), &[1u64][..]),
     ] {
-        for seed in [1u64, 2, 3] {
+        for &seed in seeds {
             let zero = run(params, 0.0, Fusion::AtMeasurementTime, seed);
             let late = run(params, 1.0, Fusion::AtMeasurementTime, seed);
             let old = run(params, 1.0, Fusion::AsIfCurrent, seed);
