@@ -19,12 +19,14 @@ pub enum Controller {
 }
 
 impl Controller {
-    /// A GSTA controller for `model`.
+    /// A GSTA controller for the nominal `model` (not the plant: see
+    /// [`Gsta::new`]).
     pub fn gsta(params: GstaParams, model: &VehicleModel) -> Result<Self, AutopilotError> {
         Ok(Self::Gsta(Box::new(Gsta::new(params, model)?)))
     }
 
-    /// A PI + sliding-mode controller for `model`.
+    /// A PI + sliding-mode controller for the nominal `model` (not the
+    /// plant: see [`PiSlidingMode::new`]).
     pub fn pi_sliding_mode(
         params: PiSlidingModeParams,
         model: &VehicleModel,
@@ -52,6 +54,15 @@ impl Controller {
     pub fn report_applied(&mut self, tau_applied: &Vector4<f64>) {
         if let Self::Gsta(c) = self {
             c.report_applied(tau_applied);
+        }
+    }
+
+    /// Replaces the controller's output limits (N, N, N, N·m); see
+    /// [`Gsta::set_tau_max`] and [`PiSlidingMode::set_tau_max`].
+    pub fn set_tau_max(&mut self, tau_max: &Vector4<f64>) -> Result<(), AutopilotError> {
+        match self {
+            Self::Gsta(c) => c.set_tau_max(tau_max),
+            Self::PiSlidingMode(c) => c.set_tau_max(tau_max),
         }
     }
 

@@ -112,7 +112,26 @@ pub struct PiSlidingMode {
 }
 
 impl PiSlidingMode {
-    /// A controller for `model` (yaw equivalent control, feedforward, limits).
+    /// Replaces the output limits (N, N, N, N·m), e.g. with
+    /// [`crate::TauEnvelope::symmetric_limit`] after a thruster fault.
+    ///
+    /// # Errors
+    /// A non-finite or non-positive entry; the limits are then unchanged.
+    pub fn set_tau_max(&mut self, tau_max: &Vector4<f64>) -> Result<(), AutopilotError> {
+        check_positive("PiSlidingMode.tau_max", tau_max.as_slice())?;
+        self.tau_max = *tau_max;
+        Ok(())
+    }
+
+    /// A controller for the nominal `model` (yaw equivalent control,
+    /// feedforward, limits).
+    ///
+    /// `model` is the controller's **nominal** model `M̂, D̂(ν), Ĉ(ν), ĝ` and
+    /// thruster layout, supplied by the caller: what the vehicle's designers
+    /// believe, never the simulator's plant (issue 10 §1.7: a controller does
+    /// not know the true plant). In simulation build it from the plant with
+    /// [`crate::ModelPerturbation`], e.g. the estimator's model. The
+    /// controller keeps its own copy; it never sees the plant.
     pub fn new(params: PiSlidingModeParams, model: &VehicleModel) -> Result<Self, AutopilotError> {
         params.validate()?;
         check_model(model)?;
