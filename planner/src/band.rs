@@ -20,16 +20,20 @@
 //!    springs (one `O(n)` tridiagonal solve per iteration) and does not overshoot for `γ ≤ 1`.
 //!    Each step is then capped to `max_step_fraction · r_i`: since `r_i ≤ clearance − d_safe`
 //!    (Eq. 19), a bubble cannot jump through an obstacle however large its force.
-//!    Vertical-only deformation (Sec. 5.2.1) zeroes the horizontal components of the force
-//!    before the solve. Spring parameters are frozen during one relaxation pass.
+//!    Vertical-only deformation (Sec. 5.2.1) replaces the gradient of every force term by its
+//!    `∂/∂z` (its z component) before anything else is done with it. Spring parameters are
+//!    frozen during one relaxation pass.
 //! 3. **Radii** (Eq. 19) from the exact clearance to the nearest obstacle (solid or net) and to
 //!    the seafloor, computed in the same pass as the forces.
 //! 4. **Remove** redundant bubbles (Eq. 20–21), **insert** at midpoints where the band is
 //!    disconnected (Eq. 22), and relax again ("go back to 10"), at most
 //!    `max_insertion_rounds` times and up to `max_bubbles` bubbles.
 //! 5. **Report**: the exact minimum clearance of the band *polyline* (segment–shape distances,
-//!    with a branch-and-bound that only queries segments that could beat the current minimum)
-//!    and an honest status.
+//!    with a branch-and-bound that only queries segments that could beat the current minimum,
+//!    and the seafloor's vertical clearance minimised exactly along every segment), the sea
+//!    surface (no bubble but the vehicle's above `z = 0`), and an honest status. If bubbles
+//!    were inserted or removed after the last relaxation pass, the final band is evaluated
+//!    once more so that [`Band::forces`] describes it.
 //!
 //! Obstacles farther than [`BandParams::influence_range`] from a bubble are skipped: the BVH is
 //! queried with that range.
@@ -80,9 +84,12 @@ pub struct Bubble {
 
 /// Per-bubble breakdown of the forces of the last evaluation (for visualisation).
 ///
-/// `total` is what the relaxation used: the sum, with horizontal components removed under
-/// [`Deformation::VerticalOnly`]. Fixed bubbles (the vehicle, waypoints) have their forces
-/// computed but are not moved.
+/// The terms are the paper's forces at the bubble (before any weighting); `total` is what the
+/// relaxation used: their sum under [`Discretization::Paper`], with the external terms
+/// weighted by length share and their along-band part removed under
+/// [`Discretization::LengthWeighted`]; under [`Deformation::VerticalOnly`] `total` is the
+/// `∂/∂z` of each term (its z component), weighted by length share, and nothing else.
+/// Fixed bubbles (the vehicle, waypoints) have their forces computed but are not moved.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BubbleForces {
@@ -132,8 +139,12 @@ pub enum BlockedReason {
         /// Index into [`Band::remaining_waypoints`].
         index: usize,
     },
-    /// The band polyline touches or intersects an obstacle (or goes below the seafloor).
+    /// The band polyline touches or intersects an obstacle or goes below the seafloor
+    /// (checked exactly along every segment).
     Collision,
+    /// A bubble other than the vehicle's is above the sea surface (`z < 0`), outside the
+    /// configuration space of Eq. (3).
+    AboveSurface,
 }
 
 /// Outcome of an update.
@@ -163,9 +174,11 @@ pub struct UpdateReport {
     pub insertions: usize,
     /// Bubbles removed as redundant (Eq. 20–21), not counting reached ones.
     pub removals: usize,
-    /// Minimum exact clearance of the band polyline to obstacles and the seafloor \[m\]
-    /// (negative when a bubble centre is inside a solid). `f64::INFINITY` when nothing is
-    /// within [`BandParams::influence_range`] of the band.
+    /// Minimum exact clearance of the band polyline to obstacles and the seafloor \[m\]:
+    /// segment–shape distances to obstacles, and the vertical clearance `z_max(x, y) − z`
+    /// (as in Eq. 19) minimised exactly along every segment. Negative when a bubble centre is
+    /// inside a solid or the polyline goes below the seafloor. `f64::INFINITY` when nothing is
+    /// within [`BandParams::influence_range`] of the band and there is no seafloor.
     pub min_clearance: f64,
     /// Waypoints popped in this update.
     pub waypoints_reached: usize,
@@ -177,6 +190,15 @@ pub enum BandError {
     /// Invalid parameters.
     #[error(transparent)]
     Params(#[from] ParamsError),
+    /// More waypoints than the band may hold bubbles (`max_bubbles` counts the vehicle's
+    /// bubble and every waypoint's).
+    #[error("{waypoints} waypoints need more than max_bubbles = {max_bubbles} bubbles")]
+    TooManyWaypoints {
+        /// Waypoints given.
+        waypoints: usize,
+        /// `BandParams::max_bubbles`.
+        max_bubbles: usize,
+    },
     /// The vehicle position or a waypoint is not finite.
     #[error("{what} is not finite")]
     NotFinite {
@@ -200,8 +222,12 @@ pub struct Band {
     // scratch (kept to avoid allocating in steady state)
     steps: Vec<Vec3>,
     curvature: Vec<f64>,
-    /// Spring (stiffness, rest length), frozen during one relaxation pass.
+    /// Spring (stiffness, rest length), frozen during one relaxation pass; empty after a
+    /// change of topology (see [`Band::spring`]).
     springs: Vec<(f64, f64)>,
+    /// `true` when bubbles were inserted or removed since the last evaluation of the whole
+    /// band, so `forces` (and the neighbours' springs) do not describe the band yet.
+    stale: bool,
     cprime: Vec<f64>,
     dprime: Vec<Vec3>,
 }
@@ -231,8 +257,11 @@ struct Ctx<'a> {
 
 impl Band {
     /// A band from `vehicle` \[m\] through `waypoints` \[m\] (Algorithm 1 line 3): straight
-    /// segments, subdivided so that bubbles of radius `r_max` overlap by `d_ol`. Radii and
-    /// shape are computed by the first [`Band::update`].
+    /// segments, subdivided so that bubbles of radius `r_max` overlap by `d_ol`, with at most
+    /// `max_bubbles` bubbles in all (if the legs need more, each gets its share and the first
+    /// update reports the band degraded). Radii and shape are computed by the first
+    /// [`Band::update`]. Errors: invalid parameters, a non-finite position, or more waypoints
+    /// than `max_bubbles − 1`.
     pub fn new(params: BandParams, vehicle: Vec3, waypoints: &[Vec3]) -> Result<Band, BandError> {
         params.validate()?;
         let mut band = Band {
@@ -245,6 +274,7 @@ impl Band {
             steps: Vec::new(),
             curvature: Vec::new(),
             springs: Vec::new(),
+            stale: true,
             cprime: Vec::new(),
             dprime: Vec::new(),
         };
@@ -268,7 +298,29 @@ impl Band {
             });
         }
         let p = &self.params;
+        if waypoints.len() + 1 > p.max_bubbles {
+            return Err(BandError::TooManyWaypoints {
+                waypoints: waypoints.len(),
+                max_bubbles: p.max_bubbles,
+            });
+        }
+        // Interior bubbles per leg so that bubbles of radius r_max overlap by d_ol, within a
+        // budget of max_bubbles for the whole band (vehicle and waypoints included). If the
+        // budget is short, every leg gets its share (floor) and the first update reports the
+        // band disconnected (Eq. 22) at the bubble limit.
         let spacing = 2.0 * p.r_max - p.d_ol;
+        let budget = (p.max_bubbles - 1 - waypoints.len()) as f64;
+        let mut last = vehicle;
+        let mut wanted_total = 0.0;
+        for w in waypoints {
+            wanted_total += (libm::ceil((w - last).norm() / spacing) - 1.0).max(0.0);
+            last = *w;
+        }
+        let scale = if wanted_total > budget {
+            budget / wanted_total
+        } else {
+            1.0
+        };
         self.bubbles.clear();
         self.bubbles.push(Bubble {
             center: vehicle,
@@ -277,13 +329,15 @@ impl Band {
         });
         let mut last = vehicle;
         for w in waypoints {
-            let len = (w - last).norm();
-            let n = libm::ceil(len / spacing).max(1.0);
-            let n = if n.is_finite() && n < p.max_bubbles as f64 {
-                n as usize
+            let wanted = (libm::ceil((w - last).norm() / spacing) - 1.0).max(0.0);
+            // Not finite only if the leg length overflows; then the leg gets no share.
+            let interior = libm::floor(wanted * scale);
+            let interior = if interior.is_finite() {
+                interior as usize
             } else {
-                1
+                0
             };
+            let n = interior + 1;
             for k in 1..n {
                 self.bubbles.push(Bubble {
                     center: last + (w - last) * (k as f64 / n as f64),
@@ -305,6 +359,8 @@ impl Band {
             .resize(self.bubbles.len(), BubbleForces::default());
         self.clearance.clear();
         self.clearance.resize(self.bubbles.len(), f64::INFINITY);
+        self.springs.clear();
+        self.stale = true;
         Ok(())
     }
 
@@ -413,6 +469,14 @@ impl Band {
             }
         }
 
+        // Insertions or removals after the last relaxation pass (the rounds ran out, or the
+        // last round only removed bubbles): evaluate the final band once more, so `forces()`,
+        // the clearances and the springs describe the band that is returned.
+        if self.stale {
+            self.freeze_springs();
+            self.evaluate_all(&ctx, &mut flags, true);
+        }
+
         let min_clearance = self.polyline_clearance(&ctx);
         let disconnected = self.bubbles.windows(2).any(|w| {
             is_disconnected(
@@ -487,12 +551,16 @@ impl Band {
         self.bubbles.remove(i);
         self.forces.remove(i);
         self.clearance.remove(i);
+        self.springs.clear();
+        self.stale = true;
     }
 
     fn insert_bubble(&mut self, i: usize, b: Bubble) {
         self.bubbles.insert(i, b);
         self.forces.insert(i, BubbleForces::default());
         self.clearance.insert(i, f64::INFINITY);
+        self.springs.clear();
+        self.stale = true;
     }
 
     fn is_fixed(&self, i: usize) -> bool {
@@ -568,9 +636,21 @@ impl Band {
             }
         });
         clearance = clearance.min(clear_obs);
+        // Vertical-only deformation (Sec. 5.2.1): the gradient ∇ of every potential is
+        // replaced by ∂/∂z, i.e. each force term keeps only its z component, before anything
+        // else is done with it (the along-band projection below is not a gradient of the
+        // paper's potentials, so it is not applied: on a sloped band it would turn horizontal
+        // repulsion into a vertical force `F sin a cos a`).
+        let vertical = params.deformation == Deformation::VerticalOnly;
+        let dz = |v: Vec3| Vec3::new(0.0, 0.0, v.z);
+        let mut ext = f.surface + f.seafloor + f.obstacle + f.net;
+        let mut internal = f.internal;
+        if vertical {
+            ext = dz(ext);
+            internal = dz(internal);
+        }
         // Discretisation (see `Discretization`): per-bubble forces as printed, or weighted
         // by the bubble's share of band length with their tangential part removed.
-        let mut ext = f.surface + f.seafloor + f.obstacle + f.net;
         if params.discretization == Discretization::LengthWeighted
             && i > 0
             && i + 1 < self.bubbles.len()
@@ -587,15 +667,11 @@ impl Band {
             };
             curvature *= w;
             ext *= w;
-            if let Some((t, _)) = crate::numerics::safe_normalize(&(next - prev)) {
+            if !vertical && let Some((t, _)) = crate::numerics::safe_normalize(&(next - prev)) {
                 ext -= t * t.dot(&ext);
             }
         }
-        let mut total = f.internal + ext;
-        if params.deformation == Deformation::VerticalOnly {
-            total.x = 0.0;
-            total.y = 0.0;
-        }
+        let mut total = internal + ext;
         if !is_finite_vec(&total) {
             total = Vec3::zeros();
             flags.invalid_obstacle = true;
@@ -631,6 +707,9 @@ impl Band {
             let e = self.evaluate(ctx, i, flags);
             self.curvature[i] = e.curvature;
             self.apply_eval(i, &e);
+        }
+        if fixed_too {
+            self.stale = false;
         }
     }
 
@@ -736,11 +815,16 @@ impl Band {
     ///   gap then sits at the same fraction `ρ = T/(k_int s_ref)` of its valid interval, so no
     ///   gap is disconnected or covered while `0 < ρ < 1`; in free space (`r = r_max`) this is a
     ///   zero-rest-length spring of stiffness `k_int`.
+    ///
+    /// The springs frozen by [`Band::freeze_springs`] are used while the band's topology is
+    /// the one they were frozen for; after an insertion or removal they are computed from the
+    /// current radii (the frozen list is dropped by `insert_bubble` / `remove_bubble`).
     fn spring(&self, j: usize) -> (f64, f64) {
-        self.springs
-            .get(j)
-            .copied()
-            .unwrap_or((self.params.k_int, 0.0))
+        if self.springs.len() + 1 == self.bubbles.len() {
+            self.springs[j]
+        } else {
+            self.spring_parameters(j)
+        }
     }
 
     /// Computes the springs from the current radii (see [`Band::spring`]).
@@ -840,10 +924,26 @@ impl Band {
     /// Exact minimum clearance of the polyline (see [`UpdateReport::min_clearance`]).
     fn polyline_clearance(&self, ctx: &Ctx<'_>) -> f64 {
         let mut best = f64::INFINITY;
-        for (b, c) in self.bubbles.iter().zip(self.clearance.iter()) {
+        for c in &self.clearance {
             best = best.min(*c);
-            if let Some(z_max) = ctx.seafloor.z_max(b.center.x, b.center.y) {
-                best = best.min(z_max - b.center.z);
+        }
+        // The seafloor, exactly along every segment (vertical clearance `z_max − z`: linear
+        // along a segment over a flat floor, piecewise quadratic over a grid).
+        match self.bubbles.as_slice() {
+            [only] => {
+                if let Some(z_max) = ctx.seafloor.z_max(only.center.x, only.center.y) {
+                    best = best.min(z_max - only.center.z);
+                }
+            }
+            bubbles => {
+                for w in bubbles.windows(2) {
+                    if let Some(c) = ctx
+                        .seafloor
+                        .min_clearance_on_segment(&w[0].center, &w[1].center)
+                    {
+                        best = best.min(c);
+                    }
+                }
             }
         }
         for (i, w) in self.bubbles.windows(2).enumerate() {
@@ -892,6 +992,12 @@ impl Band {
         }
         if min_clearance <= 0.0 {
             return BandStatus::Blocked(BlockedReason::Collision);
+        }
+        // The sea surface bounds C_space (Eq. 3, `z ≥ 0`). The polyline is linear between
+        // bubbles, so it is below the surface iff every bubble is; the vehicle's own bubble is
+        // not judged (a vehicle at the surface may read a slightly negative depth).
+        if self.bubbles.iter().skip(1).any(|b| b.center.z < 0.0) {
+            return BandStatus::Blocked(BlockedReason::AboveSurface);
         }
         if disconnected {
             BandStatus::Degraded(DegradedReason::Disconnected)

@@ -26,7 +26,7 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::partitioning::{Bvh, BvhWorkspace};
 use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
-use parry3d_f64::shape::{HeightField, SharedShape, TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{HeightField, HeightFieldCellStatus, SharedShape, TriMesh, TriMeshFlags};
 use thiserror::Error;
 
 use crate::Vec3;
@@ -231,23 +231,38 @@ impl Obstacle {
 
     /// A heightfield obstacle (a seafloor relief, a rock field) from a depth grid: the surface
     /// passes through the grid's depths \[m\]; points below it are inside.
+    ///
+    /// Grid convention (the one of [`HeightGrid`]): node `(i, j)`, `i` along world `x`
+    /// (north), `j` along world `y` (east), is at `(x0 + i·dx, y0 + j·dy)` with depth
+    /// `depths[j·nx + i]`. Between the nodes the surface is parry's triangulation: each cell
+    /// `[x_i, x_{i+1}] × [y_j, y_{j+1}]` is split along its diagonal from node `(i, j)` to
+    /// node `(i+1, j+1)`, so the depth is linear on each of the two triangles (it equals
+    /// [`HeightGrid::depth_at`]'s bilinear value on the nodes, on the cell edges and wherever
+    /// the cell is planar).
     pub fn heightfield(grid: &HeightGrid) -> Result<Self, ObstacleError> {
         let (nx, ny) = grid.dims();
         let (x0, y0) = grid.origin();
         let (dx, dy) = grid.spacing();
-        // parry: rows along local z, columns along local x, heights along local y.
-        // Local (x, y, z) → world (x, −z, y): a rotation of −90° about x, so the local up (y)
-        // is the world up (−z) and a local height h is the world depth −h.
+        // parry: rows along local z, columns along local x, heights along local y, stored
+        // column-major (`Array2::flat_index(row, col) = row + col · nrows`).
+        // The pose rotates by −90° about x: local (x, y, z) is world (x, z, −y), so local z
+        // is world y and a local height h is the world depth −h. Hence row = j (world y),
+        // column = i (world x), and the flat index of node (i, j) is j + i · ny.
         let mut heights = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
+        for i in 0..nx {
+            for j in 0..ny {
                 heights.push(-grid.depths()[j * nx + i]);
             }
         }
-        let hf = HeightField::new(
+        let mut hf = HeightField::new(
             parry3d_f64::utils::Array2::new(ny, nx, heights),
             Vector::new((nx - 1) as f64 * dx, 1.0, (ny - 1) as f64 * dy),
         );
+        // Split every cell along (row j, col i) – (row j+1, col i+1), i.e. world nodes
+        // (i, j) – (i+1, j+1) (parry's default is the other diagonal).
+        for status in hf.cells_statuses_mut().data_mut() {
+            status.insert(HeightFieldCellStatus::ZIGZAG_SUBDIVISION);
+        }
         let centre = Vec3::new(
             x0 + (nx - 1) as f64 * dx * 0.5,
             y0 + (ny - 1) as f64 * dy * 0.5,
@@ -819,6 +834,85 @@ mod tests {
         assert!((o.distance(&Vec3::new(1.0, 1.0, 21.0)) + 1.0).abs() < 1e-9);
         let q = o.query(&Vec3::new(1.0, 1.0, 18.0)).unwrap();
         assert!((q.normal - Vec3::new(0.0, 0.0, -1.0)).norm() < 1e-9);
+    }
+
+    /// Depth of the heightfield obstacle's surface below `(x, y)`: a vertical ray cast
+    /// against each of its triangles (in world coordinates).
+    fn surface_depth(o: &Obstacle, x: f64, y: f64) -> f64 {
+        use parry3d_f64::query::{Ray, RayCast};
+        let hf = o.shape.as_heightfield().unwrap();
+        let ray = Ray::new(Vector::new(x, y, -100.0), Vector::new(0.0, 0.0, 1.0));
+        let toi = hf
+            .triangles()
+            .filter_map(|t| t.cast_ray(&o.pose, &ray, 1000.0, true))
+            .fold(f64::INFINITY, f64::min);
+        assert!(toi.is_finite(), "the ray misses the floor at ({x}, {y})");
+        -100.0 + toi
+    }
+
+    /// Issue 10 §1.1: `heightfield` pushed row-major depths into parry's column-major array,
+    /// so a grid that is not symmetric came out transposed. A floor shallowing from 25 m to
+    /// 6 m along x (and not along y), on a grid with different node counts and spacings.
+    #[test]
+    fn heightfield_is_not_transposed() {
+        let (nx, ny, dx, dy) = (20, 5, 1.0, 2.5);
+        let depth = |x: f64| 25.0 - 19.0 * x / 19.0;
+        let mut depths = Vec::new();
+        for _row in 0..ny {
+            for i in 0..nx {
+                depths.push(depth(i as f64 * dx));
+            }
+        }
+        let g = HeightGrid::new((100.0, -20.0), (dx, dy), nx, ny, depths).unwrap();
+        let o = Obstacle::heightfield(&g).unwrap();
+        for &(x, y) in &[
+            (100.1, -19.9),
+            (103.0, -17.5),
+            (110.5, -15.2),
+            (117.25, -11.0),
+            (118.9, -10.1),
+        ] {
+            let expected = depth(x - 100.0);
+            assert!((g.depth_at(x, y) - expected).abs() < 1e-12);
+            let d = surface_depth(&o, x, y);
+            assert!(
+                (d - expected).abs() < 1e-9,
+                "floor at ({x}, {y}) is {d} m deep, the grid says {expected} m"
+            );
+        }
+        // Distance from a point 2 m above the floor: the plane's normal distance 2 cos α,
+        // with tan α = 1 (19 m over 19 m).
+        let p = Vec3::new(110.0, -15.0, depth(10.0) - 2.0);
+        let c = libm::cos(core::f64::consts::FRAC_PI_4);
+        assert!((o.distance(&p) - 2.0 * c).abs() < 1e-9);
+    }
+
+    /// Between nodes a non-planar cell is split along the diagonal (i, j)–(i+1, j+1).
+    #[test]
+    fn heightfield_cell_diagonal_is_documented_one() {
+        // One cell, depths 10 at (0,0), 20 at (1,0), 30 at (0,1), 10 at (1,1) (x fastest).
+        let g =
+            HeightGrid::new((0.0, 0.0), (1.0, 1.0), 2, 2, vec![10.0, 20.0, 30.0, 10.0]).unwrap();
+        let o = Obstacle::heightfield(&g).unwrap();
+        // Nodes (a hair inside: a ray through a triangle's vertex may miss it).
+        let e = 1e-9;
+        for (x, y, d) in [
+            (e, e, 10.0),
+            (1.0 - e, e, 20.0),
+            (e, 1.0 - e, 30.0),
+            (1.0 - e, 1.0 - e, 10.0),
+        ] {
+            assert!(
+                (surface_depth(&o, x, y) - d).abs() < 1e-6,
+                "node ({x}, {y})"
+            );
+        }
+        // On the diagonal (0,0)–(1,1) the surface is linear between 10 and 10.
+        assert!((surface_depth(&o, 0.5, 0.5) - 10.0).abs() < 1e-9);
+        // Inside triangle (0,0),(1,0),(1,1): plane through 10, 20, 10 → 10 + 10 (x − y).
+        assert!((surface_depth(&o, 0.75, 0.25) - 15.0).abs() < 1e-9);
+        // Inside triangle (0,0),(1,1),(0,1): 10 + 20 (y − x).
+        assert!((surface_depth(&o, 0.25, 0.75) - 20.0).abs() < 1e-9);
     }
 
     #[test]

@@ -45,7 +45,10 @@ pub enum Deformation {
     #[default]
     Free,
     /// The lab trials (Sec. 5.2.1): the gradient `∇` of (10) and (13) is replaced by
-    /// `∂/∂z`, so bubbles only move vertically; applied to every force term here.
+    /// `∂/∂z`, so bubbles only move vertically; applied to every force term here (each term
+    /// keeps its z component, weighted by length share under
+    /// [`Discretization::LengthWeighted`], whose along-band projection is not applied: it is
+    /// no gradient of the paper's potentials).
     VerticalOnly,
 }
 

@@ -9,11 +9,15 @@ use alloc::vec::Vec;
 
 use thiserror::Error;
 
+use crate::Vec3;
+
 /// A regular grid of seafloor depths, bilinearly interpolated.
 ///
-/// Node `(i, j)` (column `i` along `x`, row `j` along `y`) is at
-/// `(x0 + i·dx, y0 + j·dy)` with depth `depths[j·nx + i]` \[m, positive down\]. Outside the
-/// grid the nearest edge value is used (the grid is clamped).
+/// **The grid convention of the whole planner** (also of [`crate::Obstacle::heightfield`]):
+/// node `(i, j)` — index `i` along world `x` (north, `nx` nodes), index `j` along world `y`
+/// (east, `ny` nodes) — is at `(x0 + i·dx, y0 + j·dy)` with depth `depths[j·nx + i]`
+/// \[m, positive down\]: the depths are row-major with one row per `y`, `x` varying fastest.
+/// Outside the grid the nearest edge value is used (the grid is clamped).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HeightGrid {
@@ -126,6 +130,112 @@ impl HeightGrid {
     }
 }
 
+impl HeightGrid {
+    /// Exact minimum of the vertical clearance `depth_at(x, y) − z` along the segment `a`–`b`
+    /// \[m\] (negative where the segment is below the floor).
+    ///
+    /// The segment is cut where it crosses a grid line (and the grid's edges, beyond which the
+    /// clamped depth is constant along that axis). On each piece both fractional cell
+    /// coordinates are affine in the segment parameter, so the bilinear depth, and with it the
+    /// clearance, is a quadratic in it: fitted through the piece's ends and midpoint and
+    /// minimised in closed form. Work is linear in the number of cells crossed.
+    pub fn min_clearance_on_segment(&self, a: &Vec3, b: &Vec3) -> f64 {
+        let clearance = |t: f64| {
+            let p = a + (b - a) * t;
+            self.depth_at(p.x, p.y) - p.z
+        };
+        let mut best = clearance(0.0).min(clearance(1.0));
+        let xs = Crossings::new(a.x, b.x, self.x0, self.dx, self.nx);
+        let ys = Crossings::new(a.y, b.y, self.y0, self.dy, self.ny);
+        let (mut xs, mut ys) = (xs.peekable(), ys.peekable());
+        let mut t0 = 0.0;
+        let mut c0 = clearance(0.0);
+        loop {
+            let next = match (xs.peek(), ys.peek()) {
+                (Some(&tx), Some(&ty)) if tx <= ty => xs.next(),
+                (Some(_), Some(_)) => ys.next(),
+                (Some(_), None) => xs.next(),
+                (None, Some(_)) => ys.next(),
+                (None, None) => None,
+            };
+            let t1 = next.unwrap_or(1.0);
+            if t1 > t0 {
+                let c1 = clearance(t1);
+                let cm = clearance(0.5 * (t0 + t1));
+                // c(s) = A s² + B s + c0 on s ∈ [0, 1].
+                let a2 = 2.0 * c1 - 4.0 * cm + 2.0 * c0;
+                let b1 = c1 - c0 - a2;
+                best = best.min(c1);
+                if a2 > 0.0 {
+                    let s = -b1 / (2.0 * a2);
+                    if s > 0.0 && s < 1.0 {
+                        best = best.min(a2 * s * s + b1 * s + c0);
+                    }
+                }
+                t0 = t1;
+                c0 = c1;
+            }
+            if next.is_none() {
+                break;
+            }
+        }
+        best
+    }
+}
+
+/// Segment parameters `t ∈ (0, 1)`, increasing, where a coordinate going from `from` to `to`
+/// crosses the grid lines `origin + k·spacing`, `k = 0 … n − 1`.
+struct Crossings {
+    from: f64,
+    delta: f64,
+    origin: f64,
+    spacing: f64,
+    k: i64,
+    end: i64,
+    step: i64,
+}
+
+impl Crossings {
+    fn new(from: f64, to: f64, origin: f64, spacing: f64, n: usize) -> Self {
+        let delta = to - from;
+        let (lo, hi) = (from.min(to), from.max(to));
+        let k_lo = libm::ceil((lo - origin) / spacing).max(0.0);
+        let k_hi = libm::floor((hi - origin) / spacing).min((n - 1) as f64);
+        let (k, end, step) =
+            if !(delta != 0.0 && k_lo.is_finite() && k_hi.is_finite()) || k_lo > k_hi {
+                (0, 0, 1) // no crossing
+            } else if delta > 0.0 {
+                (k_lo as i64, k_hi as i64 + 1, 1)
+            } else {
+                (k_hi as i64, k_lo as i64 - 1, -1)
+            };
+        Self {
+            from,
+            delta,
+            origin,
+            spacing,
+            k,
+            end,
+            step,
+        }
+    }
+}
+
+impl Iterator for Crossings {
+    type Item = f64;
+
+    fn next(&mut self) -> Option<f64> {
+        while self.k != self.end {
+            let t = (self.origin + self.k as f64 * self.spacing - self.from) / self.delta;
+            self.k += self.step;
+            if t > 0.0 && t < 1.0 {
+                return Some(t);
+            }
+        }
+        None
+    }
+}
+
 /// The seafloor bound `z_max(x, y)` of Eq. (3).
 #[derive(Debug, Clone, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -152,6 +262,18 @@ impl Seafloor {
             Seafloor::Heightfield(grid) => Some(grid.depth_at(x, y)),
         }
     }
+
+    /// Exact minimum vertical clearance `z_max(x, y) − z` along the segment `a`–`b` \[m\]
+    /// (negative below the floor), or `None` without a seafloor. A flat floor's clearance is
+    /// linear along the segment (its minimum is at an end); a grid's is piecewise quadratic,
+    /// see [`HeightGrid::min_clearance_on_segment`].
+    pub fn min_clearance_on_segment(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
+        match self {
+            Seafloor::None => None,
+            Seafloor::Flat { depth } => depth.is_finite().then(|| (depth - a.z).min(depth - b.z)),
+            Seafloor::Heightfield(grid) => Some(grid.min_clearance_on_segment(a, b)),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -172,6 +294,43 @@ mod tests {
         assert_eq!(g.depth_at(-5.0, -5.0), 10.0);
         assert_eq!(g.depth_at(50.0, 50.0), 40.0);
         assert!(g.depth_at(f64::NAN, 0.0).is_finite());
+    }
+
+    #[test]
+    fn segment_clearance_is_exact_against_sampling() {
+        // A 4 × 3 grid with a ridge; segments inside, across and beyond the grid.
+        let depths = vec![
+            20.0, 12.0, 18.0, 25.0, //
+            22.0, 8.0, 15.0, 24.0, //
+            21.0, 14.0, 9.0, 23.0,
+        ];
+        let g = HeightGrid::new((-3.0, 2.0), (2.0, 3.0), 4, 3, depths).unwrap();
+        let segments = [
+            (Vec3::new(-3.0, 2.0, 10.0), Vec3::new(3.0, 8.0, 10.0)),
+            (Vec3::new(-10.0, 5.0, 5.0), Vec3::new(10.0, 4.0, 14.0)),
+            (Vec3::new(-1.2, 9.0, 7.0), Vec3::new(-0.4, -4.0, 9.5)),
+            (Vec3::new(0.5, 4.0, 2.0), Vec3::new(0.5, 4.0, 2.0)),
+            (Vec3::new(1.0, 3.5, 0.0), Vec3::new(1.0, 7.5, 0.0)),
+        ];
+        for (a, b) in segments {
+            let exact = g.min_clearance_on_segment(&a, &b);
+            let mut sampled = f64::INFINITY;
+            for k in 0..=200_000 {
+                let p = a + (b - a) * (k as f64 / 200_000.0);
+                sampled = sampled.min(g.depth_at(p.x, p.y) - p.z);
+            }
+            assert!(exact <= sampled + 1e-12, "{exact} > sampled {sampled}");
+            // Sampling every 0.1 mm finds the minimum to its slope × 0.1 mm.
+            assert!(sampled - exact < 1e-3, "{exact} vs sampled {sampled}");
+        }
+        // Flat: the deeper end.
+        let f = Seafloor::Flat { depth: 30.0 };
+        let c = f.min_clearance_on_segment(&Vec3::new(0.0, 0.0, 4.0), &Vec3::new(5.0, 0.0, 26.0));
+        assert_eq!(c, Some(4.0));
+        assert_eq!(
+            Seafloor::None.min_clearance_on_segment(&Vec3::zeros(), &Vec3::x()),
+            None
+        );
     }
 
     #[test]
