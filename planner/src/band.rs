@@ -66,6 +66,8 @@ use crate::obstacle::{NetSide, ObstacleId, ObstacleKind, ObstacleSet};
 use crate::params::{BandParams, Deformation, Discretization, ParamsError};
 use crate::seafloor::Seafloor;
 
+mod reseed;
+
 /// A node of the band covered by a sphere: `b_i = [p_i, r_i]` (Sec. 3.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

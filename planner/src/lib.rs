@@ -18,6 +18,8 @@
 //! | [`seafloor`] | [`Seafloor`] `z_max(x, y)` | Eq. (3), (16)–(17) |
 //! | [`band`] | [`Band`], [`Band::update`] | Sec. 3.2–3.5, Algorithm 1 |
 //! | [`guidance`](mod@guidance) | velocity, course, elevation, speed | Eq. (23)–(26), (32) |
+//! | [`progress`] | [`ProgressMonitor`]: is the band stuck? | Sec. 6 (local minima) |
+//! | [`global`] | global fallback planner, cold start, reseeding | Sec. 7.1 (future work) |
 //!
 //! ```
 //! use seaband_planner::{Band, BandParams, BandStatus, Obstacle, ObstacleSet, Seafloor, Vec3};
@@ -44,10 +46,12 @@ extern crate alloc;
 
 pub mod band;
 pub mod forces;
+pub mod global;
 pub mod guidance;
 pub mod numerics;
 pub mod obstacle;
 pub mod params;
+pub mod progress;
 pub mod seafloor;
 
 /// A point or vector in the world frame (NED, `z` = depth, positive down) \[m\].
@@ -66,4 +70,5 @@ pub use params::{BandParams, Deformation, Discretization, ParamsError, Repulsion
 pub use parry3d_f64::math::Pose;
 /// parry's shared shape type.
 pub use parry3d_f64::shape::SharedShape;
+pub use progress::{Progress, ProgressMonitor, ProgressParams, StuckReason};
 pub use seafloor::{HeightGrid, Seafloor, SeafloorError};

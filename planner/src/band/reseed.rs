@@ -1,0 +1,329 @@
+//! Reseeding: a band whose legs follow given paths (the global fallback's, or a cold start's)
+//! instead of the straight lines of Algorithm 1 line 3.
+//!
+//! Bubbles are placed along each leg so that consecutive bubbles are connected (Eq. 22) by
+//! construction, with one exact clearance query per bubble: from a bubble with clearance `c`
+//! and radius `r = R(c)` (Eq. 19), the next one goes at the largest distance `s` for which the
+//! 1-Lipschitz lower bound `c − s` of the clearance there still guarantees
+//! `r + R(c − s) − d_ol ≥ s`, and every path vertex gets a bubble (so the band polyline *is*
+//! the path, corners included). Then one evaluation pass computes the forces and the radii
+//! exactly as [`Band::update`] would, any gap still open (a seafloor slope is not 1-Lipschitz)
+//! gets the band's own midpoint insertion (Eq. 22), and the polyline clearance and status are
+//! computed as in an update. Nothing is relaxed: the next [`Band::update`] takes over, so the
+//! status of a reseed is at best [`DegradedReason::NotConverged`].
+
+use alloc::vec::Vec;
+
+use super::{Band, BandError, Bubble, BubbleForces, Ctx, Flags, UpdateReport};
+use crate::Vec3;
+use crate::forces::{is_disconnected, radius_from_clearance};
+use crate::global::clearance::obstacle_clearance;
+use crate::numerics::is_finite_vec;
+use crate::obstacle::ObstacleSet;
+use crate::params::BandParams;
+use crate::seafloor::Seafloor;
+
+#[cfg(doc)]
+use super::DegradedReason;
+
+fn check_points(points: &[Vec3]) -> Result<(), BandError> {
+    match points.iter().position(|p| !is_finite_vec(p)) {
+        Some(i) => Err(BandError::NotFinite {
+            what: "via point",
+            index: Some(i),
+        }),
+        None => Ok(()),
+    }
+}
+
+impl Band {
+    /// A band from `vehicle` through `waypoints` \[m\] whose leg `i` (to waypoint `i`) passes
+    /// through the via points `vias[i]` \[m\] (a missing or empty entry is a straight leg),
+    /// evaluated once on the given geometry (see the [module docs](self)).
+    pub fn from_paths(
+        params: BandParams,
+        vehicle: Vec3,
+        waypoints: &[Vec3],
+        vias: &[Vec<Vec3>],
+        obstacles: &ObstacleSet,
+        seafloor: &Seafloor,
+    ) -> Result<(Band, UpdateReport), BandError> {
+        for v in vias {
+            check_points(v)?;
+        }
+        let mut band = Band::new(params, vehicle, waypoints)?;
+        let params = band.params.clone();
+        let ctx = Ctx {
+            params: &params,
+            range: params.influence_range(),
+            obstacles,
+            seafloor,
+            vehicle,
+        };
+        band.bubbles.clear();
+        band.place(&ctx, vehicle, false);
+        let mut last = vehicle;
+        for (i, w) in waypoints.iter().enumerate() {
+            let via = vias.get(i).map_or(&[][..], |v| &v[..]);
+            band.place_leg(&ctx, last, via, *w);
+            last = *w;
+        }
+        let report = band.finish_reseed(&ctx);
+        Ok((band, report))
+    }
+
+    /// Replaces the first leg (vehicle → first remaining waypoint) by bubbles along
+    /// `vehicle → via → waypoint` \[m\] and keeps the rest of the band, then evaluates it once
+    /// (see the [module docs](self)). Remembered net sides are kept. On a finished band (no
+    /// waypoint left) only the vehicle bubble remains.
+    pub fn reseed(
+        &mut self,
+        vehicle: Vec3,
+        via: &[Vec3],
+        obstacles: &ObstacleSet,
+        seafloor: &Seafloor,
+    ) -> Result<UpdateReport, BandError> {
+        if !is_finite_vec(&vehicle) {
+            return Err(BandError::NotFinite {
+                what: "vehicle",
+                index: None,
+            });
+        }
+        check_points(via)?;
+        let params = self.params.clone();
+        let ctx = Ctx {
+            params: &params,
+            range: params.influence_range(),
+            obstacles,
+            seafloor,
+            vehicle,
+        };
+        let rest: Vec<Bubble> = match self.bubbles.iter().position(|b| b.is_waypoint) {
+            Some(k) => self.bubbles[k + 1..].to_vec(),
+            None => Vec::new(),
+        };
+        let first = self.waypoints.first().copied();
+        self.bubbles.clear();
+        self.place(&ctx, vehicle, false);
+        if let Some(w) = first {
+            self.place_leg(&ctx, vehicle, via, w);
+            self.bubbles.extend(rest);
+        }
+        Ok(self.finish_reseed(&ctx))
+    }
+
+    /// Eq. (19) clearance at `p`: obstacles within the influence range (solids signed, nets
+    /// unsigned; the range when none) and the seafloor.
+    fn clearance_at(ctx: &Ctx<'_>, p: &Vec3) -> f64 {
+        let obstacles = obstacle_clearance(ctx.obstacles, p, ctx.range);
+        let floor = ctx
+            .seafloor
+            .z_max(p.x, p.y)
+            .map_or(f64::INFINITY, |z| z - p.z);
+        obstacles.min(floor)
+    }
+
+    /// Pushes a bubble at `p` with the Eq. (19) radius; returns its clearance.
+    fn place(&mut self, ctx: &Ctx<'_>, p: Vec3, is_waypoint: bool) -> f64 {
+        let c = Self::clearance_at(ctx, &p);
+        self.bubbles.push(Bubble {
+            center: p,
+            radius: radius_from_clearance(c, ctx.params),
+            is_waypoint,
+        });
+        c
+    }
+
+    /// Appends bubbles along `from → via → to` (the bubble at `from` is already there).
+    fn place_leg(&mut self, ctx: &Ctx<'_>, from: Vec3, via: &[Vec3], to: Vec3) {
+        let p = ctx.params;
+        let max = p.max_bubbles;
+        let mut c = Self::clearance_at(ctx, &from);
+        let mut here = from;
+        let corners = via.iter().copied().chain(core::iter::once(to));
+        let count = via.len() + 1;
+        for (k, corner) in corners.enumerate() {
+            let last = k + 1 == count;
+            loop {
+                let r = radius_from_clearance(c, p);
+                // 1 µm inside the limit, so rounding cannot make Eq. (22) fail.
+                let s = next_spacing(c, r, p) - 1e-6;
+                let to_corner = (corner - here).norm();
+                if to_corner <= s || self.bubbles.len() + 2 >= max {
+                    c = self.place(ctx, corner, last);
+                    here = corner;
+                    break;
+                }
+                here += (corner - here) * (s / to_corner);
+                c = self.place(ctx, here, false);
+            }
+        }
+    }
+
+    /// One evaluation pass, midpoint insertion, clearance and status (module docs).
+    fn finish_reseed(&mut self, ctx: &Ctx<'_>) -> UpdateReport {
+        let n = self.bubbles.len();
+        self.forces.clear();
+        self.forces.resize(n, BubbleForces::default());
+        self.clearance.clear();
+        self.clearance.resize(n, f64::INFINITY);
+        let mut flags = Flags::default();
+        self.freeze_springs();
+        self.evaluate_all(ctx, &mut flags, true);
+        let insertions = self.insert_disconnected(ctx, &mut flags);
+        let min_clearance = self.polyline_clearance(ctx);
+        let disconnected = self.bubbles.windows(2).any(|w| {
+            is_disconnected(
+                &w[0].center,
+                w[0].radius,
+                &w[1].center,
+                w[1].radius,
+                ctx.params.d_ol,
+            )
+        });
+        flags.not_converged = true;
+        let status = self.status(min_clearance, disconnected, flags);
+        UpdateReport {
+            status,
+            iterations: 1,
+            bubbles: self.bubbles.len(),
+            insertions,
+            removals: 0,
+            min_clearance,
+            waypoints_reached: 0,
+        }
+    }
+}
+
+/// The largest distance to the next bubble that keeps it connected (Eq. 22) to a bubble of
+/// radius `r` \[m\] and clearance `c` \[m\], using only the lower bound `c − s` of the
+/// clearance there (module docs). At least `2 r_min − d_ol > 0`.
+fn next_spacing(c: f64, r: f64, p: &BandParams) -> f64 {
+    let mut best = r + p.r_min - p.d_ol;
+    // Next radius r_max: needs c − s > r_max.
+    let s1 = r + p.r_max - p.d_ol;
+    if c - s1 > p.r_max {
+        best = best.max(s1);
+    }
+    // Next radius c − s − d_safe (Eq. 19's middle branch): s = (r + c − d_safe − d_ol) / 2.
+    let s2 = 0.5 * (r + c - p.d_safe - p.d_ol);
+    let c2 = c - s2;
+    if c2 >= p.r_min + p.d_safe && c2 <= p.r_max {
+        best = best.max(s2);
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::band::{BandStatus, DegradedReason};
+    use crate::obstacle::Obstacle;
+
+    #[test]
+    fn spacing_keeps_the_next_bubble_connected() {
+        let p = BandParams::field(); // r_min 1, r_max 3, d_safe 1.5, d_ol 1.5
+        for k in 0..400 {
+            let c = -1.0 + k as f64 * 0.05;
+            let r = radius_from_clearance(c, &p);
+            let s = next_spacing(c, r, &p);
+            assert!(s >= 2.0 * p.r_min - p.d_ol);
+            let r_next = radius_from_clearance(c - s, &p);
+            assert!(
+                r + r_next - p.d_ol >= s - 1e-12,
+                "c {c}: s {s}, r {r}, r' {r_next}"
+            );
+        }
+        // Free space: bubbles of r_max at 2 r_max − d_ol = 4.5 m.
+        assert_eq!(next_spacing(f64::INFINITY, 3.0, &p), 4.5);
+    }
+
+    #[test]
+    fn reseed_follows_the_path_and_keeps_the_rest() {
+        let mut set = ObstacleSet::new();
+        set.insert(Obstacle::cuboid(
+            Vec3::new(10.0, 0.0, 10.0),
+            Vec3::new(1.0, 6.0, 6.0),
+            0.0,
+        ));
+        let start = Vec3::new(0.0, 0.0, 10.0);
+        let w1 = Vec3::new(20.0, 0.0, 10.0);
+        let w2 = Vec3::new(20.0, 20.0, 10.0);
+        let mut band = Band::new(BandParams::field(), start, &[w1, w2]).unwrap();
+        let r = band.update(start, &set, &Seafloor::None);
+        assert!(matches!(r.status, BandStatus::Blocked(_)));
+        let tail: Vec<Vec3> = band
+            .bubbles()
+            .iter()
+            .skip_while(|b| b.center != w1)
+            .map(|b| b.center)
+            .collect();
+        // Around the plate's edge at y = 6 + 3 m.
+        let via = [Vec3::new(8.0, 9.0, 10.0), Vec3::new(12.0, 9.0, 10.0)];
+        let r = band.reseed(start, &via, &set, &Seafloor::None).unwrap();
+        assert_eq!(r.status, BandStatus::Degraded(DegradedReason::NotConverged));
+        assert!(r.min_clearance > 1.9, "{}", r.min_clearance);
+        assert_eq!(r.insertions, 0, "placement is connected by construction");
+        let b = band.bubbles();
+        assert_eq!(b[0].center, start);
+        for v in via {
+            assert!(b.iter().any(|x| x.center == v), "corner {v} has a bubble");
+        }
+        let after: Vec<Vec3> = b
+            .iter()
+            .skip_while(|x| x.center != w1)
+            .map(|x| x.center)
+            .collect();
+        assert_eq!(after, tail);
+        assert_eq!(b.iter().filter(|x| x.is_waypoint).count(), 2);
+        for w in b.windows(2) {
+            assert!(!is_disconnected(
+                &w[0].center,
+                w[0].radius,
+                &w[1].center,
+                w[1].radius,
+                1.5
+            ));
+        }
+        // The paper's band takes over from here and stays clear.
+        for _ in 0..50 {
+            let r = band.update(start, &set, &Seafloor::None);
+            assert!(!matches!(r.status, BandStatus::Blocked(_)), "{r:?}");
+        }
+        // Non-finite via points are refused.
+        assert!(
+            band.reseed(
+                start,
+                &[Vec3::new(f64::NAN, 0.0, 0.0)],
+                &set,
+                &Seafloor::None
+            )
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn from_paths_builds_every_leg() {
+        let set = ObstacleSet::new();
+        let start = Vec3::new(0.0, 0.0, 10.0);
+        let wps = [Vec3::new(30.0, 0.0, 10.0), Vec3::new(30.0, 30.0, 10.0)];
+        let vias = alloc::vec![alloc::vec![Vec3::new(15.0, 5.0, 10.0)]];
+        let (band, r) = Band::from_paths(
+            BandParams::field(),
+            start,
+            &wps,
+            &vias,
+            &set,
+            &Seafloor::None,
+        )
+        .unwrap();
+        assert_eq!(r.status, BandStatus::Degraded(DegradedReason::NotConverged));
+        assert_eq!(r.min_clearance, f64::INFINITY);
+        let b = band.bubbles();
+        assert!(b.iter().any(|x| x.center == Vec3::new(15.0, 5.0, 10.0)));
+        assert_eq!(b.last().unwrap().center, wps[1]);
+        // Free space: spacing 4.5 m, so ceil(15.8/4.5) + ceil(15.8/4.5) + ceil(30/4.5) + 1
+        assert_eq!(b.len(), 4 + 4 + 7 + 1);
+        assert_eq!(band.remaining_waypoints(), &wps);
+    }
+}
