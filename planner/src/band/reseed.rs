@@ -6,11 +6,14 @@
 //! and radius `r = R(c)` (Eq. 19), the next one goes at the largest distance `s` for which the
 //! 1-Lipschitz lower bound `c − s` of the clearance there still guarantees
 //! `r + R(c − s) − d_ol ≥ s`, and every path vertex gets a bubble (so the band polyline *is*
-//! the path, corners included). Then one evaluation pass computes the forces and the radii
-//! exactly as [`Band::update`] would, any gap still open (a seafloor slope is not 1-Lipschitz)
-//! gets the band's own midpoint insertion (Eq. 22), and the polyline clearance and status are
-//! computed as in an update. Nothing is relaxed: the next [`Band::update`] takes over, so the
-//! status of a reseed is at best [`DegradedReason::NotConverged`].
+//! the path, corners included). The clearance of a bubble is its exact distance to the nearest
+//! obstacle (solids signed, nets unsigned) within the influence range (or `3 r_max − d_ol`,
+//! beyond which the spacing is the free-space one) and the seafloor's `z_max − z`: the same
+//! Eq. (19) clearance and radius as the update's evaluation. Any gap still open (a seafloor slope is not 1-Lipschitz) gets
+//! the band's own midpoint insertion (Eq. 22), and the polyline clearance and status are
+//! computed as in an update. Forces are not evaluated and nothing is relaxed: the next
+//! [`Band::update`] does both, so [`Band::forces`] are zero until then and the status of a
+//! reseed is at best [`DegradedReason::NotConverged`].
 
 use alloc::vec::Vec;
 
@@ -61,11 +64,12 @@ impl Band {
             vehicle,
         };
         band.bubbles.clear();
-        band.place(&ctx, vehicle, false);
+        band.clearance.clear();
+        let mut c = band.place(&ctx, vehicle, false);
         let mut last = vehicle;
         for (i, w) in waypoints.iter().enumerate() {
             let via = vias.get(i).map_or(&[][..], |v| &v[..]);
-            band.place_leg(&ctx, last, via, *w);
+            c = band.place_leg(&ctx, c, last, via, *w);
             last = *w;
         }
         let report = band.finish_reseed(&ctx);
@@ -102,55 +106,69 @@ impl Band {
             Some(k) => self.bubbles[k + 1..].to_vec(),
             None => Vec::new(),
         };
+        let rest_clearance: Vec<f64> = match self.bubbles.iter().position(|b| b.is_waypoint) {
+            Some(k) => self
+                .clearance
+                .get(k + 1..)
+                .map_or(Vec::new(), <[f64]>::to_vec),
+            None => Vec::new(),
+        };
         let first = self.waypoints.first().copied();
         self.bubbles.clear();
-        self.place(&ctx, vehicle, false);
+        self.clearance.clear();
+        let c = self.place(&ctx, vehicle, false);
         if let Some(w) = first {
-            self.place_leg(&ctx, vehicle, via, w);
+            self.place_leg(&ctx, c, vehicle, via, w);
+            let missing = rest.len().saturating_sub(rest_clearance.len());
+            self.clearance.extend_from_slice(&rest_clearance);
+            self.clearance
+                .extend(core::iter::repeat_n(f64::INFINITY, missing));
             self.bubbles.extend(rest);
         }
         Ok(self.finish_reseed(&ctx))
     }
 
-    /// Eq. (19) clearance at `p`: obstacles within the influence range (solids signed, nets
-    /// unsigned; the range when none) and the seafloor.
-    fn clearance_at(ctx: &Ctx<'_>, p: &Vec3) -> f64 {
-        let obstacles = obstacle_clearance(ctx.obstacles, p, ctx.range);
+    /// Pushes a bubble at `p` with the Eq. (19) radius from its obstacle clearance (exact up to
+    /// the larger of the influence range and [`placement_cap`], a lower bound beyond) and the
+    /// seafloor; returns the clearance used \[m\]. The stored clearance is, as in an update,
+    /// `∞` beyond the influence range.
+    fn place(&mut self, ctx: &Ctx<'_>, p: Vec3, is_waypoint: bool) -> f64 {
+        let cap = placement_cap(ctx.params).max(ctx.range);
+        let obstacles = obstacle_clearance(ctx.obstacles, &p, cap);
         let floor = ctx
             .seafloor
             .z_max(p.x, p.y)
             .map_or(f64::INFINITY, |z| z - p.z);
-        obstacles.min(floor)
-    }
-
-    /// Pushes a bubble at `p` with the Eq. (19) radius; returns its clearance.
-    fn place(&mut self, ctx: &Ctx<'_>, p: Vec3, is_waypoint: bool) -> f64 {
-        let c = Self::clearance_at(ctx, &p);
+        let c = obstacles.min(floor);
         self.bubbles.push(Bubble {
             center: p,
             radius: radius_from_clearance(c, ctx.params),
             is_waypoint,
         });
+        self.clearance.push(if obstacles >= ctx.range {
+            f64::INFINITY
+        } else {
+            obstacles
+        });
         c
     }
 
-    /// Appends bubbles along `from → via → to` (the bubble at `from` is already there).
-    fn place_leg(&mut self, ctx: &Ctx<'_>, from: Vec3, via: &[Vec3], to: Vec3) {
+    /// Appends bubbles along `from → via → to`; the bubble at `from` (clearance `c` \[m\]) is
+    /// already the last one. Returns the clearance of the bubble at `to`.
+    fn place_leg(&mut self, ctx: &Ctx<'_>, mut c: f64, from: Vec3, via: &[Vec3], to: Vec3) -> f64 {
         let p = ctx.params;
-        let max = p.max_bubbles;
-        let mut c = Self::clearance_at(ctx, &from);
         let mut here = from;
         let corners = via.iter().copied().chain(core::iter::once(to));
         let count = via.len() + 1;
         for (k, corner) in corners.enumerate() {
-            let last = k + 1 == count;
+            let is_waypoint = k + 1 == count;
             loop {
                 let r = radius_from_clearance(c, p);
                 // 1 µm inside the limit, so rounding cannot make Eq. (22) fail.
                 let s = next_spacing(c, r, p) - 1e-6;
                 let to_corner = (corner - here).norm();
-                if to_corner <= s || self.bubbles.len() + 2 >= max {
-                    c = self.place(ctx, corner, last);
+                if to_corner <= s || self.bubbles.len() + 2 >= p.max_bubbles {
+                    c = self.place(ctx, corner, is_waypoint);
                     here = corner;
                     break;
                 }
@@ -158,18 +176,17 @@ impl Band {
                 c = self.place(ctx, here, false);
             }
         }
+        c
     }
 
-    /// One evaluation pass, midpoint insertion, clearance and status (module docs).
+    /// Midpoint insertion, clearance and status (module docs).
     fn finish_reseed(&mut self, ctx: &Ctx<'_>) -> UpdateReport {
         let n = self.bubbles.len();
         self.forces.clear();
         self.forces.resize(n, BubbleForces::default());
-        self.clearance.clear();
         self.clearance.resize(n, f64::INFINITY);
         let mut flags = Flags::default();
         self.freeze_springs();
-        self.evaluate_all(ctx, &mut flags, true);
         let insertions = self.insert_disconnected(ctx, &mut flags);
         let min_clearance = self.polyline_clearance(ctx);
         let disconnected = self.bubbles.windows(2).any(|w| {
@@ -185,7 +202,7 @@ impl Band {
         let status = self.status(min_clearance, disconnected, flags);
         UpdateReport {
             status,
-            iterations: 1,
+            iterations: 0,
             bubbles: self.bubbles.len(),
             insertions,
             removals: 0,
@@ -193,6 +210,12 @@ impl Band {
             waypoints_reached: 0,
         }
     }
+}
+
+/// Clearance beyond which the placement needs no more precision \[m\]: from `3 r_max − d_ol`
+/// on, the next bubble can be a full `2 r_max − d_ol` away with radius `r_max`.
+fn placement_cap(p: &BandParams) -> f64 {
+    3.0 * p.r_max - p.d_ol + 1e-3
 }
 
 /// The largest distance to the next bubble that keeps it connected (Eq. 22) to a bubble of

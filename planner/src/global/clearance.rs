@@ -23,7 +23,7 @@ use parry3d_f64::shape::Segment;
 
 use crate::Vec3;
 use crate::numerics::{from_glam, to_glam};
-use crate::obstacle::{Obstacle, ObstacleSet};
+use crate::obstacle::{Obstacle, ObstacleId, ObstacleSet};
 use crate::seafloor::Seafloor;
 
 /// Exact clearance of `p` to the nearest obstacle \[m\] (negative inside a solid), or `cap`
@@ -32,12 +32,208 @@ use crate::seafloor::Seafloor;
 pub fn obstacle_clearance(obstacles: &ObstacleSet, p: &Vec3, cap: f64) -> f64 {
     let mut best = cap;
     obstacles.for_each_near(p, cap.max(0.0), |_, o| {
-        let d = o.query(p).map_or(0.0, |q| q.distance);
+        let d = obstacle_distance(o, p);
         if d < best {
             best = d;
         }
     });
     best
+}
+
+/// Exact distance from `p` to `o` \[m\] (signed like [`Obstacle::query`]); 0 when the
+/// obstacle gives no finite answer (conservative). Balls take a direct path.
+#[inline]
+pub fn obstacle_distance(o: &Obstacle, p: &Vec3) -> f64 {
+    if let Some(ball) = o.shape.as_ball() {
+        let d = (p - from_glam(o.pose.translation)).norm() - ball.radius;
+        return if d.is_finite() { d } else { 0.0 };
+    }
+    o.query(p).map_or(0.0, |q| q.distance)
+}
+
+/// The obstacles around a point, gathered once (one BVH query) for many exact point
+/// clearances nearby: balls are copied, other shapes kept by id.
+///
+/// For a point `p`, [`LocalObstacles::clearance`] returns
+/// `min(min over gathered d(p), radius − ‖p − center‖)`: a lower bound of the true obstacle
+/// clearance (an obstacle not gathered is farther than `radius` from the centre), and the
+/// exact clearance whenever it is below `radius − ‖p − center‖`.
+#[derive(Debug, Clone, Default)]
+pub struct LocalObstacles {
+    center: Vec3,
+    radius: f64,
+    balls: alloc::vec::Vec<(Vec3, f64)>,
+    others: alloc::vec::Vec<ObstacleId>,
+}
+
+impl LocalObstacles {
+    /// Gathers the obstacles whose bounding box is within `radius` \[m\] of `center`.
+    pub fn gather(&mut self, obstacles: &ObstacleSet, center: &Vec3, radius: f64) {
+        self.center = *center;
+        self.radius = radius.max(0.0);
+        self.balls.clear();
+        self.others.clear();
+        obstacles.for_each_near(center, self.radius, |id, o| match o.shape.as_ball() {
+            Some(b) => self.balls.push((from_glam(o.pose.translation), b.radius)),
+            None => self.others.push(id),
+        });
+    }
+
+    /// Lower bound of the obstacle clearance at `p` (type docs) \[m\].
+    pub fn clearance(&self, obstacles: &ObstacleSet, p: &Vec3) -> f64 {
+        let mut best = self.radius - (p - self.center).norm();
+        for (c, r) in &self.balls {
+            // ‖p − c‖ − r < best ⇔ ‖p − c‖² < (best + r)² (for best + r > 0): no root otherwise.
+            let d2 = (p - c).norm_squared();
+            let reach = best + r;
+            if reach <= 0.0 || d2 < reach * reach {
+                let d = libm::sqrt(d2) - r;
+                if d < best {
+                    best = d;
+                }
+            }
+        }
+        for id in &self.others {
+            let d = obstacles.get(*id).map_or(0.0, |o| obstacle_distance(o, p));
+            if d < best {
+                best = d;
+            }
+        }
+        if best.is_nan() { 0.0 } else { best }
+    }
+}
+
+/// The obstacles of a search region, copied once per search step when there are few of them
+/// (at most [`RegionObstacles::MAX`]), so that point, gather and segment queries scan a short
+/// list instead of walking the BVH. With more obstacles it stays inactive and the callers use
+/// the [`ObstacleSet`]'s BVH.
+#[derive(Debug, Clone, Default)]
+pub struct RegionObstacles {
+    entries: alloc::vec::Vec<RegionEntry>,
+    active: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct RegionEntry {
+    lo: Vec3,
+    hi: Vec3,
+    ball: Option<(Vec3, f64)>,
+    id: ObstacleId,
+}
+
+/// Distance from `p` to the box `[lo, hi]` (0 inside).
+#[inline]
+fn box_distance(p: &Vec3, lo: &Vec3, hi: &Vec3) -> f64 {
+    let d = (lo - p).sup(&(p - hi)).sup(&Vec3::zeros());
+    d.norm()
+}
+
+impl RegionObstacles {
+    /// Largest number of obstacles kept in the list.
+    pub const MAX: usize = 64;
+
+    /// Collects the obstacles whose bounding box meets `[lo, hi]`; active when there are at
+    /// most [`RegionObstacles::MAX`].
+    pub fn build(&mut self, obstacles: &ObstacleSet, lo: &Vec3, hi: &Vec3) {
+        self.entries.clear();
+        let mut too_many = false;
+        obstacles.for_each_in_box(lo, hi, |id, o| {
+            if too_many {
+                return;
+            }
+            if self.entries.len() >= Self::MAX {
+                too_many = true;
+                return;
+            }
+            let Some(aabb) = o.aabb() else {
+                return;
+            };
+            self.entries.push(RegionEntry {
+                lo: from_glam(aabb.mins),
+                hi: from_glam(aabb.maxs),
+                ball: o
+                    .shape
+                    .as_ball()
+                    .map(|b| (from_glam(o.pose.translation), b.radius)),
+                id,
+            });
+        });
+        self.active = !too_many;
+        if too_many {
+            self.entries.clear();
+        }
+    }
+
+    /// `true` when the list holds every obstacle of the region.
+    pub fn is_active(&self) -> bool {
+        self.active
+    }
+
+    fn distance(&self, obstacles: &ObstacleSet, e: &RegionEntry, p: &Vec3) -> f64 {
+        match e.ball {
+            Some((c, r)) => (p - c).norm() - r,
+            None => obstacles.get(e.id).map_or(0.0, |o| obstacle_distance(o, p)),
+        }
+    }
+
+    /// As [`obstacle_clearance`], from the list.
+    pub fn clearance(&self, obstacles: &ObstacleSet, p: &Vec3, cap: f64) -> f64 {
+        let mut best = cap;
+        for e in &self.entries {
+            if box_distance(p, &e.lo, &e.hi) < best {
+                best = best.min(self.distance(obstacles, e, p));
+            }
+        }
+        if best.is_nan() { 0.0 } else { best }
+    }
+
+    /// As [`LocalObstacles::gather`], from the list.
+    pub fn gather(&self, local: &mut LocalObstacles, center: &Vec3, radius: f64) {
+        local.center = *center;
+        local.radius = radius.max(0.0);
+        local.balls.clear();
+        local.others.clear();
+        for e in &self.entries {
+            if box_distance(center, &e.lo, &e.hi) <= local.radius {
+                match e.ball {
+                    Some(b) => local.balls.push(b),
+                    None => local.others.push(e.id),
+                }
+            }
+        }
+    }
+
+    /// As [`segment_obstacles_clear`], from the list.
+    pub fn segment_clear(&self, obstacles: &ObstacleSet, a: &Vec3, b: &Vec3, t: f64) -> bool {
+        let m = Vec3::repeat(t.max(0.0));
+        let lo = a.inf(b) - m;
+        let hi = a.sup(b) + m;
+        for e in &self.entries {
+            if e.lo.x > hi.x
+                || e.lo.y > hi.y
+                || e.lo.z > hi.z
+                || e.hi.x < lo.x
+                || e.hi.y < lo.y
+                || e.hi.z < lo.z
+            {
+                continue;
+            }
+            let clear = match e.ball {
+                Some((c, r)) => point_segment_distance(&c, a, b) - r >= t,
+                None => match obstacles.get(e.id) {
+                    Some(o) => match segment_obstacle_distance(o, a, b) {
+                        Some(d) => d >= t,
+                        None => traced_clear(o, a, b, t),
+                    },
+                    None => true,
+                },
+            };
+            if !clear {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 /// Vertical clearance to the surface (`z`) and the seafloor (`z_max − z`) at `p` \[m\].
@@ -80,7 +276,7 @@ fn traced_clear(o: &Obstacle, a: &Vec3, b: &Vec3, t: f64) -> bool {
     let mut s = 0.0;
     for _ in 0..10_000 {
         let p = a + (b - a) * if len > 0.0 { s / len } else { 0.0 };
-        let d = o.query(&p).map_or(f64::NEG_INFINITY, |q| q.distance);
+        let d = obstacle_distance(o, &p);
         if d - t < 1e-3 {
             return false;
         }

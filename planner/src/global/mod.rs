@@ -65,4 +65,4 @@ mod shortcut;
 pub use cold_start::{ColdStart, LegStart, cold_start};
 pub use fallback::{Fallback, FallbackReport};
 pub use params::{FallbackParams, Level};
-pub use search::{GlobalSearch, NoPathReason, SearchStatus};
+pub use search::{GlobalSearch, NoPathReason, SearchStats, SearchStatus};

@@ -8,8 +8,13 @@ use crate::progress::ProgressParams;
 /// A search runs through a fixed sequence of *levels*, each a complete search of the region at
 /// one required clearance and one lattice spacing (see [`FallbackParams::levels`]): the
 /// paper's `d_safe` first, then `d_safe / 2`, then [`FallbackParams::min_clearance_m`] at
-/// [`FallbackParams::resolution_m`] and at [`FallbackParams::fine_resolution_m`]. The first
-/// level that finds a path wins.
+/// [`FallbackParams::resolution_m`] and at half that spacing, down to
+/// [`FallbackParams::fine_resolution_m`]. The first level that finds a path wins.
+///
+/// The defaults were chosen on the cold-start benchmark (`benches/cold_start.rs`, 20 worlds of
+/// 15 spheres): a 2 m lattice with weight 1.1 and two tightening rounds give paths within
+/// 2.3 % of a 10 s RRT* run in every world at about a third of the work of weight 1.0 (see
+/// BENCHMARKS.md).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -18,10 +23,11 @@ pub struct FallbackParams {
     /// `[planner] fallback`). `false` keeps the paper's band alone: the stuck detector still
     /// reports, nothing searches or reseeds. Default: `true`.
     pub enabled: bool,
-    /// Lattice spacing of the first levels \[m\]. > 0. Default: 1 m (the field preset's
-    /// `r_min`).
+    /// Lattice spacing of the first levels \[m\]. > 0. Default: 2 m.
     pub resolution_m: f64,
-    /// Lattice spacing of the last level \[m\]. In `(0, resolution_m]`. Default: 0.5 m.
+    /// Lattice spacing of the last level \[m\]: the minimum-clearance level is repeated at
+    /// half the spacing down to this (at most four halvings). In `(0, resolution_m]`.
+    /// Default: 0.5 m.
     pub fine_resolution_m: f64,
     /// Smallest clearance a global path may keep to obstacles, the surface and the seafloor
     /// \[m\] (configuration space, Eq. 4: obstacles already include the vehicle). > 0.
@@ -31,8 +37,8 @@ pub struct FallbackParams {
     /// (clipped to the surface, and to the seafloor where there is one). > 0. Default: 20 m.
     pub search_margin_m: f64,
     /// Weight `w ≥ 1` of the heuristic in `f = g + w·h` (weighted A*: paths at most `w` times
-    /// the lattice optimum, far fewer expansions; the shortcutting afterwards recovers most of
-    /// the difference). Default: 1.5.
+    /// the lattice optimum, far fewer expansions; the tightening afterwards recovers most of
+    /// the difference). Default: 1.1.
     pub heuristic_weight: f64,
     /// Lattice nodes one level may create before it gives up (bounds memory: about 40 bytes
     /// per node). ≥ 1000. Default: 200 000.
@@ -44,8 +50,12 @@ pub struct FallbackParams {
     /// Work allowed for one leg of a cold start ([`crate::global::cold_start`]) before that leg
     /// falls back to the straight line. ≥ 1. Default: 20 000.
     pub cold_start_work: u32,
-    /// Sweeps of the path tightening after a search (each moves every vertex towards the line
-    /// through its neighbours as far as the clearance allows). Default: 4.
+    /// Rounds of path tightening after a search (each: subdivide long segments, sweep, prune;
+    /// see [`crate::global::GlobalSearch`]); 0 keeps the string-pulled lattice path.
+    /// Default: 2.
+    pub tighten_rounds: u32,
+    /// Sweeps per tightening round (each moves every vertex towards the segment between its
+    /// neighbours as far as the clearance allows). ≥ 1. Default: 2.
     pub tighten_sweeps: u32,
     /// After a search that found nothing, wait this long before searching again \[s\]. ≥ 0.
     /// Default: 10 s.
@@ -58,15 +68,16 @@ impl Default for FallbackParams {
     fn default() -> Self {
         Self {
             enabled: true,
-            resolution_m: 1.0,
+            resolution_m: 2.0,
             fine_resolution_m: 0.5,
             min_clearance_m: 0.1,
             search_margin_m: 20.0,
-            heuristic_weight: 1.5,
+            heuristic_weight: 1.1,
             max_nodes: 200_000,
             work_per_step: 2_000,
             cold_start_work: 20_000,
-            tighten_sweeps: 4,
+            tighten_rounds: 2,
+            tighten_sweeps: 2,
             retry_s: 10.0,
             progress: ProgressParams::default(),
         }
@@ -124,6 +135,11 @@ impl FallbackParams {
         if self.max_nodes < 1000 {
             return Err(ParamsError::Inconsistent("max_nodes must be at least 1000"));
         }
+        if self.tighten_sweeps == 0 {
+            return Err(ParamsError::Inconsistent(
+                "tighten_sweeps must be at least 1",
+            ));
+        }
         if self.work_per_step == 0 || self.cold_start_work == 0 {
             return Err(ParamsError::Inconsistent(
                 "work_per_step and cold_start_work must be at least 1",
@@ -133,33 +149,33 @@ impl FallbackParams {
     }
 
     /// The levels of a search with the band's `d_safe` \[m\], in order: `(d_safe, resolution)`,
-    /// `(d_safe/2, resolution)`, `(min_clearance, resolution)`, `(min_clearance,
-    /// fine_resolution)`; levels whose clearance is not above the next one's are dropped, so
-    /// with `d_safe ≤ min_clearance_m` only the last two remain. At most 4.
+    /// `(d_safe/2, resolution)`, then `min_clearance` at `resolution`, `resolution/2`, … down to
+    /// `fine_resolution` (at most four halvings; the last level is exactly `fine_resolution`).
+    /// The `d_safe` levels are dropped when their clearance is not above `min_clearance`, so
+    /// with `d_safe ≤ min_clearance_m` only the minimum-clearance levels remain.
     pub fn levels(&self, d_safe: f64) -> impl Iterator<Item = Level> + '_ {
         let min = self.min_clearance_m;
         let d = if d_safe.is_finite() { d_safe } else { 0.0 };
-        let candidates = [
-            (d, self.resolution_m),
-            (0.5 * d, self.resolution_m),
-            (min, self.resolution_m),
-            (min, self.fine_resolution_m),
-        ];
-        candidates
+        let safe = [d, 0.5 * d]
             .into_iter()
-            .enumerate()
-            .filter(move |(i, (c, h))| {
-                if *i < 2 {
-                    *c > min
-                } else {
-                    // the fine level only when it is finer
-                    *i == 2 || *h < self.resolution_m
-                }
-            })
-            .map(|(_, (clearance_m, resolution_m))| Level {
-                clearance_m,
-                resolution_m,
-            })
+            .filter(move |c| *c > min)
+            .map(move |c| Level {
+                clearance_m: c,
+                resolution_m: self.resolution_m,
+            });
+        let mut h = self.resolution_m;
+        let mut fine = alloc::vec::Vec::with_capacity(5);
+        for _ in 0..5 {
+            fine.push(Level {
+                clearance_m: min,
+                resolution_m: h,
+            });
+            if h <= self.fine_resolution_m {
+                break;
+            }
+            h = (0.5 * h).max(self.fine_resolution_m);
+        }
+        safe.chain(fine)
     }
 }
 
@@ -172,15 +188,16 @@ mod tests {
     fn defaults_are_documented() {
         let p = FallbackParams::default();
         assert!(p.enabled);
-        assert_eq!(p.resolution_m, 1.0);
+        assert_eq!(p.resolution_m, 2.0);
         assert_eq!(p.fine_resolution_m, 0.5);
         assert_eq!(p.min_clearance_m, 0.1);
         assert_eq!(p.search_margin_m, 20.0);
-        assert_eq!(p.heuristic_weight, 1.5);
+        assert_eq!(p.heuristic_weight, 1.1);
         assert_eq!(p.max_nodes, 200_000);
         assert_eq!(p.work_per_step, 2_000);
         assert_eq!(p.cold_start_work, 20_000);
-        assert_eq!(p.tighten_sweeps, 4);
+        assert_eq!(p.tighten_rounds, 2);
+        assert_eq!(p.tighten_sweeps, 2);
         assert_eq!(p.retry_s, 10.0);
         assert_eq!(p.progress, ProgressParams::default());
         assert!(p.validate().is_ok());
@@ -193,18 +210,28 @@ mod tests {
             .levels(1.5)
             .map(|l| (l.clearance_m, l.resolution_m))
             .collect();
-        assert_eq!(l, [(1.5, 1.0), (0.75, 1.0), (0.1, 1.0), (0.1, 0.5)]);
+        assert_eq!(
+            l,
+            [(1.5, 2.0), (0.75, 2.0), (0.1, 2.0), (0.1, 1.0), (0.1, 0.5)]
+        );
         // Table 1a's d_safe = 0.05 < min_clearance: only the minimum levels.
         let l: Vec<_> = p
             .levels(0.05)
             .map(|l| (l.clearance_m, l.resolution_m))
             .collect();
-        assert_eq!(l, [(0.1, 1.0), (0.1, 0.5)]);
+        assert_eq!(l, [(0.1, 2.0), (0.1, 1.0), (0.1, 0.5)]);
         let same = FallbackParams {
-            fine_resolution_m: 1.0,
-            ..p
+            fine_resolution_m: 2.0,
+            ..p.clone()
         };
         assert_eq!(same.levels(0.3).count(), 3);
+        // not a power of two: the last level is the fine resolution itself
+        let odd = FallbackParams {
+            fine_resolution_m: 0.7,
+            ..p
+        };
+        let l: Vec<_> = odd.levels(0.0).map(|l| l.resolution_m).collect();
+        assert_eq!(l, [2.0, 1.0, 0.7]);
     }
 
     #[test]
@@ -216,7 +243,11 @@ mod tests {
                 ..ok.clone()
             },
             FallbackParams {
-                fine_resolution_m: 2.0,
+                fine_resolution_m: 3.0,
+                ..ok.clone()
+            },
+            FallbackParams {
+                tighten_sweeps: 0,
                 ..ok.clone()
             },
             FallbackParams {

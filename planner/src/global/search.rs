@@ -3,7 +3,7 @@
 //!
 //! # Algorithm
 //! Lazy Theta* (Nash, Koenig and Tovey, AAAI 2010, doi:10.1609/aaai.v24i1.7566) is A* on the
-//! 26-connected lattice where a node may take its parent's parent as its own parent when the
+//! 18-connected lattice (faces and edges of a node's cube) where a node may take its parent's parent as its own parent when the
 //! two see each other, so paths are not bound to lattice directions ("any-angle"). The *lazy*
 //! variant assumes that line of sight when it generates a node and checks it once, when the
 //! node is expanded; if the check fails the node takes the best expanded neighbour whose
@@ -12,7 +12,8 @@
 //!
 //! * **Lattice**: spacing `h`, origin at the start; a node is valid when its obstacle
 //!   clearance, its depth (surface, `z = 0`) and its seafloor clearance are all ≥ the level's
-//!   clearance `c`. Nodes are created only when generated (sparse map), inside the search
+//!   clearance `c`. Nodes are created only when generated (blocks of 8³ cells allocated on
+//!   first use), inside the search
 //!   region (the start–goal box grown by `search_margin_m`).
 //! * **Lazy clearance**: obstacle distances are 1-Lipschitz, so a node expanded with exact
 //!   clearance `d` certifies its neighbours at distance `δ` with `d − δ ≥ c` without a query,
@@ -34,7 +35,7 @@
 //! * **Resumable**: [`GlobalSearch::step`] does at most `budget` units of work — node
 //!   expansions plus exact geometric queries (obstacle point distances and segment checks) —
 //!   and returns; the next call continues. One expansion may overrun the budget by its own
-//!   queries (at most 28). Work is counted, not timed, so the result is deterministic.
+//!   queries (at most 40). Work is counted, not timed, so the result is deterministic.
 //!
 //! The geometry is passed to every step: it may change between steps (moving obstacles); the
 //! path is checked against the geometry of the step that finished it.
@@ -49,10 +50,10 @@ use crate::obstacle::ObstacleSet;
 use crate::seafloor::Seafloor;
 
 use super::clearance::{
-    boundary_clearance, obstacle_clearance, segment_boundaries_clear, segment_certified,
-    segment_obstacles_clear,
+    LocalObstacles, RegionObstacles, boundary_clearance, obstacle_clearance,
+    segment_boundaries_clear, segment_certified, segment_obstacles_clear,
 };
-use super::lattice::{COORD_LIMIT, NEIGHBOURS, NodeMap, pack};
+use super::lattice::{BlockGrid, COORD_LIMIT, NEIGHBOURS};
 use super::params::{FallbackParams, Level};
 use super::shortcut::Tightener;
 
@@ -108,19 +109,63 @@ impl SearchStatus {
     }
 }
 
+/// Counts of what a search did (for reports and benchmarks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SearchStats {
+    /// Node expansions.
+    pub expansions: u64,
+    /// Exact obstacle clearance queries of points.
+    pub point_queries: u64,
+    /// Exact segment checks.
+    pub segment_queries: u64,
+    /// Segment checks settled by the clearance certificate without a query.
+    pub certified_segments: u64,
+}
+
 /// The geometry and the work meter of one step.
 pub(crate) struct Checker<'a> {
     pub obstacles: &'a ObstacleSet,
     pub seafloor: &'a Seafloor,
     /// Work done in this step (expansions + exact queries).
     pub work: u32,
+    pub stats: SearchStats,
+    /// The region's obstacles when they are few (see [`RegionObstacles`]).
+    pub region: RegionObstacles,
 }
 
 impl Checker<'_> {
     /// Exact obstacle clearance of `p`, capped (one unit of work).
     pub fn obstacle(&mut self, p: &Vec3, cap: f64) -> f64 {
         self.work += 1;
-        obstacle_clearance(self.obstacles, p, cap)
+        self.stats.point_queries += 1;
+        if self.region.is_active() {
+            self.region.clearance(self.obstacles, p, cap)
+        } else {
+            obstacle_clearance(self.obstacles, p, cap)
+        }
+    }
+
+    /// Gathers the obstacles within `radius` of `center` (part of an expansion's unit).
+    pub fn gather(&mut self, local: &mut LocalObstacles, center: &Vec3, radius: f64) {
+        if self.region.is_active() {
+            self.region.gather(local, center, radius);
+        } else {
+            local.gather(self.obstacles, center, radius);
+        }
+    }
+
+    /// Exact obstacle clearance of `p` against gathered obstacles (one unit of work).
+    pub fn local(&mut self, local: &LocalObstacles, p: &Vec3) -> f64 {
+        self.work += 1;
+        self.stats.point_queries += 1;
+        local.clearance(self.obstacles, p)
+    }
+
+    /// Counts an expansion (one unit of work).
+    pub fn expansion(&mut self) {
+        self.work += 1;
+        self.stats.expansions += 1;
     }
 
     /// `true` when `[a, b]` keeps `t` from everything. `lb_a`, `lb_b`: lower bounds of the
@@ -130,10 +175,16 @@ impl Checker<'_> {
             return false;
         }
         if segment_certified(lb_a, lb_b, (b - a).norm(), t) {
+            self.stats.certified_segments += 1;
             return true;
         }
         self.work += 1;
-        segment_obstacles_clear(self.obstacles, a, b, t)
+        self.stats.segment_queries += 1;
+        if self.region.is_active() {
+            self.region.segment_clear(self.obstacles, a, b, t)
+        } else {
+            segment_obstacles_clear(self.obstacles, a, b, t)
+        }
     }
 }
 
@@ -195,12 +246,13 @@ impl Ord for Entry {
 #[derive(Debug, Clone)]
 struct LevelSearch {
     level: Level,
-    /// Query cap of exact point clearances \[m\] (`c + 4h`).
-    cap: f64,
+    /// Radius of the obstacles gathered around an expanded node \[m\] (`c + 2h`).
+    gather_m: f64,
+    local: LocalObstacles,
     lo: [i32; 3],
     hi: [i32; 3],
     nodes: Vec<Node>,
-    map: NodeMap,
+    map: BlockGrid,
     open: BinaryHeap<Entry>,
     seq: u64,
     /// Clearance thresholds of segments touching the start / the goal \[m\].
@@ -249,19 +301,21 @@ impl LevelSearch {
         ];
         let mut s = Self {
             level,
-            cap: c + 4.0 * h,
+            gather_m: c + 2.0 * h,
+            local: LocalObstacles::default(),
             lo,
             hi,
-            nodes: Vec::with_capacity(1024.min(max_nodes)),
-            map: NodeMap::with_capacity(1024.min(max_nodes)),
-            open: BinaryHeap::new(),
+            nodes: Vec::with_capacity(4096.min(max_nodes)),
+            map: BlockGrid::new(lo, hi)?,
+            open: BinaryHeap::with_capacity(4096),
             seq: 0,
             root_t: c.min(start_clearance) - 1e-9,
             goal_t: c.min(goal_clearance) - 1e-9,
             root_inside: start_clearance <= 0.0,
             scratch: Vec::new(),
         };
-        let root_lb = ck.obstacle(&start, s.cap);
+        ck.gather(&mut s.local, &start, s.gather_m);
+        let root_lb = ck.local(&s.local, &start);
         s.nodes.push(Node {
             ijk: [0, 0, 0],
             pos: start,
@@ -271,7 +325,7 @@ impl LevelSearch {
             exact: true,
             state: State::Open,
         });
-        s.map.insert(pack([0, 0, 0]), ROOT);
+        s.map.insert([0, 0, 0], ROOT);
         s.nodes.push(Node {
             ijk: [i32::MIN; 3],
             pos: goal,
@@ -331,8 +385,7 @@ impl LevelSearch {
         if (0..3).any(|a| ijk[a] < self.lo[a] || ijk[a] > self.hi[a]) {
             return None;
         }
-        let key = pack(ijk);
-        if let Some(i) = self.map.get(key) {
+        if let Some(i) = self.map.get(ijk) {
             return Some(i);
         }
         let h = self.level.resolution_m;
@@ -341,10 +394,11 @@ impl LevelSearch {
         let f = &self.nodes[from as usize];
         let certified = f.lb - (pos - f.pos).norm();
         let valid_boundary = boundary_clearance(ck.seafloor, &pos) >= c;
+        // `from` was just expanded and its obstacles gathered (see `step`).
         let (lb, exact) = if !valid_boundary || certified >= c {
             (certified, false)
         } else {
-            (ck.obstacle(&pos, self.cap), true)
+            (ck.local(&self.local, &pos), false)
         };
         let valid = valid_boundary && lb >= c;
         let i = self.nodes.len() as u32;
@@ -357,7 +411,7 @@ impl LevelSearch {
             exact,
             state: if valid { State::Unseen } else { State::Invalid },
         });
-        self.map.insert(key, i);
+        self.map.insert(ijk, i);
         Some(i)
     }
 
@@ -408,7 +462,7 @@ impl LevelSearch {
             for i in fx - 1..=fx + 2 {
                 for j in fy - 1..=fy + 2 {
                     for k in fz - 1..=fz + 2 {
-                        if let Some(idx) = self.map.get(pack([i, j, k]))
+                        if let Some(idx) = self.map.get([i, j, k])
                             && self.near_goal(&self.nodes[idx as usize].pos)
                         {
                             consider(self, idx, &mut cands);
@@ -419,8 +473,7 @@ impl LevelSearch {
         } else {
             let ijk = self.nodes[s as usize].ijk;
             for o in NEIGHBOURS {
-                let key = pack([ijk[0] + o[0], ijk[1] + o[1], ijk[2] + o[2]]);
-                if let Some(idx) = self.map.get(key) {
+                if let Some(idx) = self.map.get([ijk[0] + o[0], ijk[1] + o[1], ijk[2] + o[2]]) {
                     consider(self, idx, &mut cands);
                 }
             }
@@ -486,7 +539,7 @@ impl LevelSearch {
                     continue; // stale entry
                 }
             }
-            ck.work += 1;
+            ck.expansion();
             if !self.set_vertex(s, origin, ck) {
                 continue;
             }
@@ -494,9 +547,14 @@ impl LevelSearch {
                 return LevelStep::Found(self.path());
             }
             self.nodes[s as usize].state = State::Closed;
+            // One BVH query per expansion: the obstacles that can matter for `s` and its
+            // neighbours (within `c + 2h` of `s`; neighbours are within `h√3`).
+            let p = self.nodes[s as usize].pos;
+            let mut local = core::mem::take(&mut self.local);
+            ck.gather(&mut local, &p, self.gather_m);
+            self.local = local;
             if !self.nodes[s as usize].exact {
-                let p = self.nodes[s as usize].pos;
-                let lb = ck.obstacle(&p, self.cap);
+                let lb = ck.local(&self.local, &p);
                 let n = &mut self.nodes[s as usize];
                 n.lb = lb;
                 n.exact = true;
@@ -532,7 +590,7 @@ impl LevelSearch {
 enum Phase {
     /// Not started: clearances of start and goal not yet known.
     Init,
-    Level(usize, LevelSearch),
+    Level(usize, alloc::boxed::Box<LevelSearch>),
     Tighten(Tightener),
     Done,
 }
@@ -563,12 +621,17 @@ pub struct GlobalSearch {
     weight: f64,
     max_nodes: usize,
     sweeps: u32,
+    rounds: u32,
     start_clearance: f64,
     goal_clearance: f64,
     phase: Phase,
     status: SearchStatus,
     path: Vec<Vec3>,
     work_total: u64,
+    stats: SearchStats,
+    region_cache: RegionObstacles,
+    /// How far beyond the search region an obstacle can still matter \[m\].
+    region_grow_m: f64,
 }
 
 impl GlobalSearch {
@@ -580,6 +643,7 @@ impl GlobalSearch {
         let hi = start.sup(&goal) + m;
         let levels: Vec<Level> = params.levels(d_safe).collect();
         let first = levels.first().map_or(0.0, |l| l.clearance_m);
+        let levels_max_clearance = levels.iter().fold(0.0, |m: f64, l| m.max(l.clearance_m));
         let invalid = !(is_finite_vec(&start) && is_finite_vec(&goal));
         Self {
             start,
@@ -589,6 +653,7 @@ impl GlobalSearch {
             weight: params.heuristic_weight,
             max_nodes: params.max_nodes,
             sweeps: params.tighten_sweeps,
+            rounds: params.tighten_rounds,
             start_clearance: f64::NAN,
             goal_clearance: f64::NAN,
             phase: if invalid { Phase::Done } else { Phase::Init },
@@ -604,6 +669,9 @@ impl GlobalSearch {
             },
             path: Vec::new(),
             work_total: 0,
+            stats: SearchStats::default(),
+            region_cache: RegionObstacles::default(),
+            region_grow_m: levels_max_clearance + 2.0 * params.resolution_m + 1.0,
         }
     }
 
@@ -628,6 +696,11 @@ impl GlobalSearch {
         &self.path
     }
 
+    /// What the search did so far.
+    pub fn stats(&self) -> SearchStats {
+        self.stats
+    }
+
     /// Total work so far (expansions + exact queries).
     pub fn work(&self) -> u64 {
         self.work_total
@@ -641,15 +714,25 @@ impl GlobalSearch {
         obstacles: &ObstacleSet,
         seafloor: &Seafloor,
     ) -> SearchStatus {
+        let mut region = core::mem::take(&mut self.region_cache);
+        if !self.status.is_done() {
+            // Obstacles may have moved since the last step: rebuild the list every step.
+            let grow = Vec3::repeat(self.region_grow_m);
+            region.build(obstacles, &(self.region.0 - grow), &(self.region.1 + grow));
+        }
         let mut ck = Checker {
             obstacles,
             seafloor,
             work: 0,
+            stats: self.stats,
+            region,
         };
         while ck.work < budget && !self.status.is_done() {
             self.advance(budget, &mut ck);
         }
         self.work_total += u64::from(ck.work);
+        self.stats = ck.stats;
+        self.region_cache = ck.region;
         self.status
     }
 
@@ -677,7 +760,9 @@ impl GlobalSearch {
                             ls.root_t,
                             ls.goal_t,
                             self.sweeps,
+                            self.rounds,
                             ls.root_inside,
+                            ls.level.resolution_m,
                         ))
                     }
                     LevelStep::Exhausted => self.next_level(i + 1, ck),
@@ -768,7 +853,7 @@ impl GlobalSearch {
             self.max_nodes,
             ck,
         ) {
-            Some(ls) => Phase::Level(i, ls),
+            Some(ls) => Phase::Level(i, alloc::boxed::Box::new(ls)),
             None => self.next_level(i + 1, ck),
         }
     }
