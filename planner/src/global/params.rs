@@ -60,6 +60,10 @@ pub struct FallbackParams {
     /// After a search that found nothing, wait this long before searching again \[s\]. ≥ 0.
     /// Default: 10 s.
     pub retry_s: f64,
+    /// A band blocked again within this time after a reseed for the same waypoint is held on
+    /// the global path until the vehicle is past it (see [`crate::global::fallback`]) \[s\]. ≥ 0;
+    /// 0 never holds. Default: 3 s (the stuck detector's `blocked_s`).
+    pub relapse_s: f64,
     /// When the band counts as stuck.
     pub progress: ProgressParams,
 }
@@ -79,6 +83,7 @@ impl Default for FallbackParams {
             tighten_rounds: 2,
             tighten_sweeps: 2,
             retry_s: 10.0,
+            relapse_s: 3.0,
             progress: ProgressParams::default(),
         }
     }
@@ -104,6 +109,7 @@ impl FallbackParams {
             ("search_margin_m", self.search_margin_m),
             ("heuristic_weight", self.heuristic_weight),
             ("retry_s", self.retry_s),
+            ("relapse_s", self.relapse_s),
         ] {
             if !value.is_finite() {
                 return Err(ParamsError::NotFinite { field, value });
@@ -199,6 +205,7 @@ mod tests {
         assert_eq!(p.tighten_rounds, 2);
         assert_eq!(p.tighten_sweeps, 2);
         assert_eq!(p.retry_s, 10.0);
+        assert_eq!(p.relapse_s, 3.0);
         assert_eq!(p.progress, ProgressParams::default());
         assert!(p.validate().is_ok());
     }

@@ -21,9 +21,10 @@
 //!   needs no query either. In open water the search queries the geometry about once per
 //!   expansion.
 //! * **Start and goal** keep their own clearance when it is below `c` (a vehicle pressed
-//!   against a wall must still be able to leave it): segments touching them need
-//!   `min(c, clearance)`. A start *inside* an obstacle connects unchecked to valid nodes within
-//!   two spacings (its way out); a goal inside an obstacle has no path.
+//!   against a wall must still be able to leave it): a link touching them that is at most two
+//!   lattice diagonals long (`2√3 h`) needs only `min(c, clearance)`; longer links need `c`.
+//!   A start *inside* an obstacle connects unchecked to valid nodes within two diagonals (its
+//!   way out); a goal inside an obstacle has no path.
 //! * **Weighted**: `f = g + w·h` with `w = heuristic_weight` (1.5): the first path is at most
 //!   `w` times the lattice optimum, for far fewer expansions; the shortcut pass
 //!   (string pulling, then vertex tightening) recovers most of the difference.
@@ -188,6 +189,12 @@ impl Checker<'_> {
     }
 }
 
+/// Longest link that may use a start's or goal's own (lower) clearance: two lattice
+/// diagonals, `2√3 h` \[m\].
+pub(crate) fn escape_m(resolution_m: f64) -> f64 {
+    2.0 * 1.732_050_807_568_877_2 * resolution_m
+}
+
 const ROOT: u32 = 0;
 const GOAL: u32 = 1;
 const NONE: u32 = u32::MAX;
@@ -350,13 +357,15 @@ impl LevelSearch {
         });
     }
 
-    /// Threshold of a segment between nodes `a` and `b`.
-    fn threshold(&self, a: u32, b: u32) -> f64 {
+    /// Threshold of a segment between nodes `a` and `b` of length `len` \[m\]: the level's
+    /// clearance, relaxed to the start's (goal's) own for a short link touching it.
+    fn threshold(&self, a: u32, b: u32, len: f64) -> f64 {
+        let escape = escape_m(self.level.resolution_m);
         let mut t = self.level.clearance_m;
-        if a == ROOT || b == ROOT {
+        if (a == ROOT || b == ROOT) && len <= escape {
             t = t.min(self.root_t);
         }
-        if a == GOAL || b == GOAL {
+        if (a == GOAL || b == GOAL) && len <= escape {
             t = t.min(self.goal_t);
         }
         t
@@ -368,9 +377,10 @@ impl LevelSearch {
         if self.root_inside && (a == ROOT || b == ROOT) {
             let other = if a == ROOT { nb } else { na };
             return (other.pos - na.pos).norm().max((other.pos - nb.pos).norm())
-                <= 2.0 * self.level.resolution_m * 1.7321;
+                <= escape_m(self.level.resolution_m);
         }
-        ck.segment(&na.pos, na.lb, &nb.pos, nb.lb, self.threshold(a, b))
+        let len = (nb.pos - na.pos).norm();
+        ck.segment(&na.pos, na.lb, &nb.pos, nb.lb, self.threshold(a, b, len))
     }
 
     /// The node at `ijk`, created (with its validity) if new; `None` outside the region or
@@ -763,6 +773,7 @@ impl GlobalSearch {
                             self.rounds,
                             ls.root_inside,
                             ls.level.resolution_m,
+                            escape_m(ls.level.resolution_m),
                         ))
                     }
                     LevelStep::Exhausted => self.next_level(i + 1, ck),
@@ -798,14 +809,18 @@ impl GlobalSearch {
             self.status = SearchStatus::NoPath(NoPathReason::GoalInObstacle);
             return Phase::Done;
         }
-        // The straight line first, at the best clearance it has (up to the first level).
-        let levels = self.levels.clone();
-        for (i, l) in levels.iter().enumerate() {
-            let t = l
-                .clearance_m
-                .min(self.start_clearance)
-                .min(self.goal_clearance)
-                - 1e-9;
+        // The straight line first, at the first level's clearance (relaxed to the ends' own
+        // only when it is as short as an escape link).
+        if let Some(l) = self.levels.first().copied() {
+            let len = (self.goal - self.start).norm();
+            let t = if len <= escape_m(l.resolution_m) {
+                l.clearance_m
+                    .min(self.start_clearance)
+                    .min(self.goal_clearance)
+                    - 1e-9
+            } else {
+                l.clearance_m
+            };
             if self.start_clearance > 0.0
                 && ck.segment(
                     &self.start,
@@ -817,17 +832,11 @@ impl GlobalSearch {
             {
                 self.path = alloc::vec![self.start, self.goal];
                 self.status = SearchStatus::Found {
-                    clearance_m: levels[i].clearance_m,
-                    length_m: (self.goal - self.start).norm(),
+                    clearance_m: t.max(0.0),
+                    length_m: len,
                 };
                 return Phase::Done;
             }
-            // Lower levels only make sense if the line failed for a clearance reason; one
-            // check at the lowest clearance is enough.
-            if i == 0 && levels.len() > 1 {
-                continue;
-            }
-            break;
         }
         self.next_level(0, ck)
     }

@@ -46,6 +46,8 @@ pub(crate) struct Tightener {
     rounds_left: u32,
     /// Segments longer than this get a midpoint before the sweeps \[m\].
     subdivide_m: f64,
+    /// Longest segment touching the start or goal that may use their own clearance \[m\].
+    escape_m: f64,
     /// The first link is an escape from inside an obstacle: keep it as is.
     fixed_first: bool,
     stage: Stage,
@@ -61,6 +63,7 @@ impl Tightener {
         rounds: u32,
         fixed_first: bool,
         subdivide_m: f64,
+        escape_m: f64,
     ) -> Self {
         let first = if fixed_first { 1 } else { 0 };
         let mut path = Vec::with_capacity(input.len());
@@ -75,6 +78,7 @@ impl Tightener {
             sweeps_per_round: sweeps.max(1),
             rounds_left: rounds,
             subdivide_m,
+            escape_m,
             fixed_first,
             stage: Stage::Pull {
                 anchor: first,
@@ -83,13 +87,15 @@ impl Tightener {
         }
     }
 
-    /// Threshold of a segment from vertex `i` to vertex `j` of a path of `n` vertices.
-    fn threshold(&self, i: usize, j: usize, n: usize) -> f64 {
+    /// Threshold of a segment of length `len` \[m\] from vertex `i` to vertex `j` of a path of
+    /// `n` vertices (relaxed to the start's or goal's own clearance only for a short segment,
+    /// as in the search).
+    fn threshold(&self, i: usize, j: usize, n: usize, len: f64) -> f64 {
         let mut t = self.clearance;
-        if i == 0 || j == 0 {
+        if (i == 0 || j == 0) && len <= self.escape_m {
             t = t.min(self.start_t);
         }
-        if i + 1 == n || j + 1 == n {
+        if (i + 1 == n || j + 1 == n) && len <= self.escape_m {
             t = t.min(self.goal_t);
         }
         t
@@ -114,8 +120,8 @@ impl Tightener {
                         };
                         continue;
                     }
-                    let t = self.threshold(anchor, probe, n);
                     let (a, b) = (self.input[anchor], self.input[probe]);
+                    let t = self.threshold(anchor, probe, n, (b - a).norm());
                     if ck.segment(&a, f64::NEG_INFINITY, &b, f64::NEG_INFINITY, t) {
                         self.stage = Stage::Pull {
                             anchor,
@@ -186,7 +192,13 @@ impl Tightener {
         let n = self.path.len();
         let (a, b) = (self.path[i - 1], self.path[i + 1]);
         let free = f64::NEG_INFINITY;
-        if ck.segment(&a, free, &b, free, self.threshold(i - 1, i + 1, n)) {
+        if ck.segment(
+            &a,
+            free,
+            &b,
+            free,
+            self.threshold(i - 1, i + 1, n, (b - a).norm()),
+        ) {
             self.path.remove(i);
             self.stage = Stage::Prune { i };
         } else {
@@ -208,20 +220,21 @@ impl Tightener {
             0.0
         };
         let target = a + ab * s;
-        let (ta, tb) = (self.threshold(i - 1, i, n), self.threshold(i, i + 1, n));
         // The largest clear fraction of the move towards the chord, by bisection.
         let (mut lo, mut hi) = (0.0, 1.0);
-        let try_at = |ck: &mut Checker<'_>, f: f64| {
+        let try_at = |this: &Self, ck: &mut Checker<'_>, f: f64| {
             let x = v + (target - v) * f;
+            let ta = this.threshold(i - 1, i, n, (x - a).norm());
+            let tb = this.threshold(i, i + 1, n, (b - x).norm());
             ck.segment(&a, free, &x, free, ta) && ck.segment(&x, free, &b, free, tb)
         };
         if (target - v).norm() > 1e-3 {
-            if try_at(ck, 1.0) {
+            if try_at(self, ck, 1.0) {
                 lo = 1.0;
             } else {
                 for _ in 0..BISECTIONS {
                     let mid = 0.5 * (lo + hi);
-                    if try_at(ck, mid) {
+                    if try_at(self, ck, mid) {
                         lo = mid;
                     } else {
                         hi = mid;
