@@ -166,13 +166,14 @@ impl Fallback {
             l.age_s += dt;
         }
         // Relapse: blocked again soon after a reseed for this waypoint → hold the path.
+        // (The last reseed is consumed by the first blocked update after it.)
         if self.held.is_none()
             && matches!(report.status, BandStatus::Blocked(_))
             && let Some(l) = self.last.take()
+            && l.goal == goal
+            && l.age_s <= self.params.relapse_s
         {
-            if l.goal == goal && l.age_s <= self.params.relapse_s {
-                self.held = Some(l);
-            }
+            self.held = Some(l);
         }
         if let Some(r) = self.hold(band, vehicle, goal, obstacles, seafloor) {
             // The band is the held path this step: the detector sees its status.
