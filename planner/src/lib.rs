@@ -20,6 +20,7 @@
 //! | [`guidance`](mod@guidance) | velocity, course, elevation, speed | Eq. (23)–(26), (32) |
 //! | [`progress`] | [`ProgressMonitor`]: is the band stuck? | Sec. 6 (local minima) |
 //! | [`global`] | global fallback planner, cold start, reseeding | Sec. 7.1 (future work) |
+//! | [`distance_cache`] | warm-started mesh distances, skip bounds (not wired in yet) | — |
 //!
 //! ```
 //! use seaband_planner::{Band, BandParams, BandStatus, Obstacle, ObstacleSet, Seafloor, Vec3};
@@ -45,6 +46,7 @@
 extern crate alloc;
 
 pub mod band;
+pub mod distance_cache;
 pub mod forces;
 pub mod global;
 pub mod guidance;

@@ -24,3 +24,20 @@ fn guidance_params_override_by_name() {
     assert_eq!(g.u_max, GuidanceParams::field().u_max);
     assert!(serde_json::from_str::<GuidanceParams>(r#"{ "umax": 1.0 }"#).is_err());
 }
+
+#[test]
+fn fallback_params_override_by_name_and_reject_unknown_fields() {
+    use seaband_planner::ProgressParams;
+    use seaband_planner::global::FallbackParams;
+    let p: FallbackParams =
+        serde_json::from_str(r#"{ "enabled": false, "progress": { "window_s": 20.0 } }"#).unwrap();
+    assert!(!p.enabled);
+    assert_eq!(p.progress.window_s, 20.0);
+    assert_eq!(p.progress.blocked_s, ProgressParams::default().blocked_s);
+    assert_eq!(p.resolution_m, FallbackParams::default().resolution_m);
+    assert!(serde_json::from_str::<FallbackParams>(r#"{ "fallback": true }"#).is_err());
+    assert!(serde_json::from_str::<ProgressParams>(r#"{ "window": 1.0 }"#).is_err());
+    let round: FallbackParams =
+        serde_json::from_str(&serde_json::to_string(&FallbackParams::default()).unwrap()).unwrap();
+    assert_eq!(round, FallbackParams::default());
+}
