@@ -13,6 +13,8 @@
 //! * The cold start gives a valid band in each world at once.
 
 mod common;
+#[path = "../benches/worlds/mod.rs"]
+mod worlds;
 
 use common::{World, net_pen, rotate, run, sampled_clearance, slab};
 use seaband_planner::global::{FallbackParams, cold_start};
@@ -230,4 +232,48 @@ fn a_box_hull_in_deep_water_does_not_trap_the_band() {
     assert!(r.ok_in_collision.is_none(), "{:?}", r.ok_in_collision);
     assert!(!r.stuck_seen, "{r:?}");
     assert!(r.ok_updates > 250, "{r:?}");
+}
+
+/// The simulation preset's band, relaxing from a valid cold start in one of the benchmark's
+/// sphere worlds, pushes its polyline into a sphere on its first update; with
+/// `Fallback::begin` the band is held on the cold-start path and stays clear.
+#[test]
+fn a_relapse_right_after_the_cold_start_is_held() {
+    use seaband_planner::global::Fallback;
+    // World 1 of the cold-start benchmark (`benches/worlds`).
+    let b = worlds::sphere_world(1);
+    let w = World {
+        name: "sphere-world-1",
+        obstacles: b.obstacles(),
+        seafloor: b.seafloor(),
+        start: b.start,
+        goal: b.goal,
+    };
+    let params = BandParams::simulation();
+    let cs = cold_start(
+        params.clone(),
+        &FallbackParams::default(),
+        w.start,
+        &[w.goal],
+        &w.obstacles,
+        &w.seafloor,
+    )
+    .unwrap();
+    let mut band = cs.band.clone();
+    let first = band.update(w.start, &w.obstacles, &w.seafloor);
+    assert!(
+        matches!(first.status, BandStatus::Blocked(_)),
+        "the relapse this test is about: {first:?}"
+    );
+    let mut band = cs.band.clone();
+    let mut fb = Fallback::new(FallbackParams::default()).unwrap();
+    fb.begin(&cs);
+    for _ in 0..20 {
+        let r = band.update(w.start, &w.obstacles, &w.seafloor);
+        let f = fb.step(0.1, &mut band, &r, &w.obstacles, &w.seafloor);
+        assert!(f.holding, "{f:?}");
+        let held = f.reseeded.unwrap();
+        assert!(!matches!(held.status, BandStatus::Blocked(_)), "{held:?}");
+        assert!(sampled_clearance(&w, &common::polyline(&band), 0.05) > 0.0);
+    }
 }

@@ -47,6 +47,8 @@ pub struct ColdStart {
     pub report: UpdateReport,
     /// One entry per leg.
     pub legs: Vec<LegStart>,
+    /// Each leg's path, from its start to its waypoint (two points for a straight leg).
+    pub paths: Vec<Vec<Vec3>>,
     /// Work spent on the searches (expansions + exact queries).
     pub work: u64,
 }
@@ -63,6 +65,7 @@ pub fn cold_start(
     band_params.validate()?;
     let mut vias = Vec::with_capacity(waypoints.len());
     let mut legs = Vec::with_capacity(waypoints.len());
+    let mut paths = Vec::with_capacity(waypoints.len());
     let mut work = 0;
     let mut from = vehicle;
     for w in waypoints {
@@ -91,6 +94,11 @@ pub fn cold_start(
             _ => (LegStart::OutOfWork, Vec::new()),
         };
         legs.push(leg);
+        let mut path = Vec::with_capacity(via.len() + 2);
+        path.push(from);
+        path.extend_from_slice(&via);
+        path.push(*w);
+        paths.push(path);
         vias.push(via);
         from = *w;
     }
@@ -100,6 +108,7 @@ pub fn cold_start(
         band,
         report,
         legs,
+        paths,
         work,
     })
 }

@@ -52,6 +52,7 @@ pub struct FallbackReport {
     pub work: u32,
 }
 
+/// A path the band was (re)seeded along, for the relapse rule.
 #[derive(Debug, Clone)]
 struct Reseeded {
     goal: Vec3,
@@ -112,6 +113,23 @@ impl Fallback {
     /// The global path the band is held on, if any (module docs).
     pub fn held_path(&self) -> Option<&[Vec3]> {
         self.held.as_ref().map(|h| &h.path[..])
+    }
+
+    /// Starts a mission whose band came from [`cold_start`](super::cold_start()): like
+    /// [`Fallback::reset`], and the first leg's planned path counts as a reseed, so a band that
+    /// the paper's relaxation pushes into collision right after the cold start is held on it
+    /// (module docs, "relapse").
+    pub fn begin(&mut self, cold: &super::ColdStart) {
+        self.reset();
+        if let Some(path) = cold.paths.first().filter(|p| p.len() > 2)
+            && let Some(&goal) = path.last()
+        {
+            self.last = Some(Reseeded {
+                goal,
+                path: path.clone(),
+                age_s: 0.0,
+            });
+        }
     }
 
     /// Forgets the search and any held path and restarts the stuck windows (call on a new

@@ -29,8 +29,9 @@
 //!
 //! // Mission start: a band whose legs already go around the obstacles.
 //! let start = cold_start(BandParams::field(), &params, vehicle, &waypoints, &obstacles, &seafloor)?;
-//! let mut band = start.band;
 //! let mut fallback = Fallback::new(params)?;
+//! fallback.begin(&start); // a relapse right after the cold start is held on its path
+//! let mut band = start.band;
 //! for _ in 0..100 {
 //!     // Every GNC step (dt_s = 0.1 s here): the paper's band, then the fallback.
 //!     let report = band.update(vehicle, &obstacles, &seafloor);
@@ -46,7 +47,8 @@
 //! ```
 //! * Feed [`Fallback::step`] the `dt_s` since the previous step, the band (mutably: a reseed
 //!   replaces it), the report of this step's [`Band::update`](crate::Band::update) and the same
-//!   geometry. It returns a [`FallbackReport`]. Call [`Fallback::reset`] on a new mission.
+//!   geometry. It returns a [`FallbackReport`]. On a new mission call [`Fallback::begin`] with
+//!   the cold start (or [`Fallback::reset`] for a band made otherwise).
 //! * With [`FallbackParams::enabled`] `= false` the fallback only reports progress (the paper's
 //!   band alone); create the band with [`Band::new`](crate::Band::new) then, not
 //!   [`cold_start()`].
