@@ -20,7 +20,7 @@
 //! | [`guidance`](mod@guidance) | velocity, course, elevation, speed | Eq. (23)–(26), (32) |
 //! | [`progress`] | [`ProgressMonitor`]: is the band stuck? | Sec. 6 (local minima) |
 //! | [`global`] | global fallback planner, cold start, reseeding | Sec. 7.1 (future work) |
-//! | [`distance_cache`] | warm-started mesh distances, skip bounds (not wired in yet) | — |
+//! | [`distance_cache`] | skip bounds for distance queries (not wired in yet) | — |
 //!
 //! ```
 //! use seaband_planner::{Band, BandParams, BandStatus, Obstacle, ObstacleSet, Seafloor, Vec3};
