@@ -42,7 +42,7 @@ fn check_points(points: &[Vec3]) -> Result<(), BandError> {
 impl Band {
     /// A band from `vehicle` through `waypoints` \[m\] whose leg `i` (to waypoint `i`) passes
     /// through the via points `vias[i]` \[m\] (a missing or empty entry is a straight leg),
-    /// evaluated once on the given geometry (see the [module docs](self)).
+    /// evaluated once on the given geometry as [`Band::reseed`] does for one leg.
     pub fn from_paths(
         params: BandParams,
         vehicle: Vec3,
@@ -77,9 +77,21 @@ impl Band {
     }
 
     /// Replaces the first leg (vehicle → first remaining waypoint) by bubbles along
-    /// `vehicle → via → waypoint` \[m\] and keeps the rest of the band, then evaluates it once
-    /// (see the [module docs](self)). Remembered net sides are kept. On a finished band (no
-    /// waypoint left) only the vehicle bubble remains.
+    /// `vehicle → via → waypoint` \[m\] and keeps the rest of the band, then evaluates it once.
+    /// Remembered net sides are kept. On a finished band (no waypoint left) only the vehicle
+    /// bubble remains.
+    ///
+    /// Bubbles are placed so that consecutive ones are connected (Eq. 22) by construction, with
+    /// one exact clearance query each: from a bubble with clearance `c` and radius `r = R(c)`
+    /// (Eq. 19), the next goes at the largest distance `s` for which the 1-Lipschitz bound
+    /// `c − s` of the clearance there still guarantees `r + R(c − s) − d_ol ≥ s`; every path
+    /// vertex gets a bubble, so the band polyline *is* the path. A bubble's clearance is the
+    /// update's Eq. (19) clearance (obstacles within the influence range, solids signed, nets
+    /// unsigned; the seafloor's `z_max − z`). A gap still open (a seafloor slope is not
+    /// 1-Lipschitz) gets the band's midpoint insertion (Eq. 22); the polyline clearance and the
+    /// status are computed as in an update. Forces are not evaluated and nothing is relaxed:
+    /// the next [`Band::update`] does both, so [`Band::forces`] are zero until then and the
+    /// status is at best [`DegradedReason::NotConverged`].
     pub fn reseed(
         &mut self,
         vehicle: Vec3,

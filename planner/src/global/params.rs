@@ -47,7 +47,7 @@ pub struct FallbackParams {
     /// geometric queries (points and segments). ≥ 1. Default: 2 000 (≈ 0.3–0.6 ms on the
     /// benchmark machine; see BENCHMARKS.md).
     pub work_per_step: u32,
-    /// Work allowed for one leg of a cold start ([`crate::global::cold_start`]) before that leg
+    /// Work allowed for one leg of a cold start ([`crate::global::cold_start()`]) before that leg
     /// falls back to the straight line. ≥ 1. Default: 20 000.
     pub cold_start_work: u32,
     /// Rounds of path tightening after a search (each: subdivide long segments, sweep, prune;
