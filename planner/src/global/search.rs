@@ -1089,4 +1089,40 @@ mod tests {
             assert!(polyline_clearance(&set, &floor, &path[1..], 5.0) >= 0.1 - 1e-6);
         }
     }
+
+    /// A start and a goal 0.5 m from a long wall: only the links next to them may keep less
+    /// than the level's clearance, not the whole straight line along the wall.
+    #[test]
+    fn low_clearance_ends_do_not_relax_the_whole_path() {
+        let mut set = ObstacleSet::new();
+        set.insert(Obstacle::cuboid(
+            Vec3::new(15.0, -1.0, 10.0),
+            Vec3::new(20.0, 0.5, 6.0),
+            0.0,
+        ));
+        let (a, b) = (Vec3::new(0.0, 0.0, 10.0), Vec3::new(30.0, 0.0, 10.0));
+        let p = FallbackParams::default();
+        let mut s = GlobalSearch::new(&p, 1.5, a, b);
+        let st = run(&mut s, 5000, &set, &Seafloor::None);
+        assert!(
+            matches!(st, SearchStatus::Found { clearance_m, .. } if clearance_m == 1.5),
+            "{st:?}"
+        );
+        let path = s.path();
+        assert!(
+            path.len() > 2,
+            "not the straight line along the wall: {path:?}"
+        );
+        // Beyond the escape links (≤ 2√3 h from the ends) the path keeps 1.5 m.
+        let escape = escape_m(p.resolution_m);
+        for w in path.windows(2) {
+            for k in 0..=200 {
+                let q = w[0] + (w[1] - w[0]) * (k as f64 / 200.0);
+                if (q - a).norm() > escape && (q - b).norm() > escape {
+                    let c = polyline_clearance(&set, &Seafloor::None, &[q], 10.0);
+                    assert!(c >= 1.5 - 1e-6, "{q}: {c}");
+                }
+            }
+        }
+    }
 }
