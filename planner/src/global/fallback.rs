@@ -263,6 +263,10 @@ impl Fallback {
         }
         // The segment of the path closest to the vehicle; the via points after it remain.
         let p = &held.path;
+        if p.len() < 2 {
+            self.held = None;
+            return None;
+        }
         let mut best = (f64::INFINITY, 0);
         for (k, w) in p.windows(2).enumerate() {
             let d = super::clearance::point_segment_distance(&vehicle, &w[0], &w[1]);
@@ -293,7 +297,10 @@ impl Fallback {
         obstacles: &ObstacleSet,
         seafloor: &Seafloor,
     ) -> Option<UpdateReport> {
-        let inner = &path[1.min(path.len())..path.len().saturating_sub(1)];
+        if path.len() < 2 {
+            return None;
+        }
+        let inner = &path[1..path.len() - 1];
         let with_start = &path[..path.len().saturating_sub(1)];
         let mut tries: [&[Vec3]; 2] = [inner, with_start];
         if path.first() == Some(&vehicle) {
