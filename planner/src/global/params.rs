@@ -40,7 +40,7 @@ pub struct FallbackParams {
     /// the lattice optimum, far fewer expansions; the tightening afterwards recovers most of
     /// the difference). Default: 1.1.
     pub heuristic_weight: f64,
-    /// Lattice nodes one level may create before it gives up (bounds memory: about 60 bytes
+    /// Lattice nodes one level may create before it gives up (bounds memory: about 100 bytes
     /// per node, plus 2 KiB per touched 8³ block of cells and a directory of 4 bytes per block
     /// of the region, at most 16 MiB; a region needing more is skipped). ≥ 1000.
     /// Default: 200 000.
