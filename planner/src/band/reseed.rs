@@ -20,7 +20,7 @@ use alloc::vec::Vec;
 use super::{Band, BandError, Bubble, BubbleForces, Ctx, Flags, UpdateReport};
 use crate::Vec3;
 use crate::forces::{is_disconnected, radius_from_clearance};
-use crate::global::clearance::obstacle_clearance;
+use crate::global::clearance::{RegionObstacles, obstacle_clearance};
 use crate::numerics::is_finite_vec;
 use crate::obstacle::ObstacleSet;
 use crate::params::BandParams;
@@ -65,11 +65,15 @@ impl Band {
         };
         band.bubbles.clear();
         band.clearance.clear();
-        let mut c = band.place(&ctx, vehicle, false);
+        let all = core::iter::once(&vehicle)
+            .chain(waypoints.iter())
+            .chain(vias.iter().flatten());
+        let near = region_near(&ctx, all);
+        let mut c = band.place(&ctx, &near, vehicle, false);
         let mut last = vehicle;
         for (i, w) in waypoints.iter().enumerate() {
             let via = vias.get(i).map_or(&[][..], |v| &v[..]);
-            c = band.place_leg(&ctx, c, last, via, *w);
+            c = band.place_leg(&ctx, &near, c, last, via, *w);
             last = *w;
         }
         let report = band.finish_reseed(&ctx);
@@ -128,9 +132,11 @@ impl Band {
         let first = self.waypoints.first().copied();
         self.bubbles.clear();
         self.clearance.clear();
-        let c = self.place(&ctx, vehicle, false);
+        let ends = [vehicle, first.unwrap_or(vehicle)];
+        let near = region_near(&ctx, ends.iter().chain(via.iter()));
+        let c = self.place(&ctx, &near, vehicle, false);
         if let Some(w) = first {
-            self.place_leg(&ctx, c, vehicle, via, w);
+            self.place_leg(&ctx, &near, c, vehicle, via, w);
             let missing = rest.len().saturating_sub(rest_clearance.len());
             self.clearance.extend_from_slice(&rest_clearance);
             self.clearance
@@ -144,9 +150,13 @@ impl Band {
     /// the larger of the influence range and [`placement_cap`], a lower bound beyond) and the
     /// seafloor; returns the clearance used \[m\]. The stored clearance is, as in an update,
     /// `∞` beyond the influence range.
-    fn place(&mut self, ctx: &Ctx<'_>, p: Vec3, is_waypoint: bool) -> f64 {
+    fn place(&mut self, ctx: &Ctx<'_>, near: &RegionObstacles, p: Vec3, is_waypoint: bool) -> f64 {
         let cap = placement_cap(ctx.params).max(ctx.range);
-        let obstacles = obstacle_clearance(ctx.obstacles, &p, cap);
+        let obstacles = if near.is_active() {
+            near.clearance(ctx.obstacles, &p, cap)
+        } else {
+            obstacle_clearance(ctx.obstacles, &p, cap)
+        };
         let floor = ctx
             .seafloor
             .z_max(p.x, p.y)
@@ -167,7 +177,15 @@ impl Band {
 
     /// Appends bubbles along `from → via → to`; the bubble at `from` (clearance `c` \[m\]) is
     /// already the last one. Returns the clearance of the bubble at `to`.
-    fn place_leg(&mut self, ctx: &Ctx<'_>, mut c: f64, from: Vec3, via: &[Vec3], to: Vec3) -> f64 {
+    fn place_leg(
+        &mut self,
+        ctx: &Ctx<'_>,
+        near: &RegionObstacles,
+        mut c: f64,
+        from: Vec3,
+        via: &[Vec3],
+        to: Vec3,
+    ) -> f64 {
         let p = ctx.params;
         let mut here = from;
         let corners = via.iter().copied().chain(core::iter::once(to));
@@ -180,12 +198,12 @@ impl Band {
                 let s = next_spacing(c, r, p) - 1e-6;
                 let to_corner = (corner - here).norm();
                 if to_corner <= s || self.bubbles.len() + 2 >= p.max_bubbles {
-                    c = self.place(ctx, corner, is_waypoint);
+                    c = self.place(ctx, near, corner, is_waypoint);
                     here = corner;
                     break;
                 }
                 here += (corner - here) * (s / to_corner);
-                c = self.place(ctx, here, false);
+                c = self.place(ctx, near, here, false);
             }
         }
         c
@@ -222,6 +240,23 @@ impl Band {
             waypoints_reached: 0,
         }
     }
+}
+
+/// The obstacles around the points to place bubbles along (a short list when there are few;
+/// see [`RegionObstacles`]).
+fn region_near<'a>(ctx: &Ctx<'_>, points: impl Iterator<Item = &'a Vec3>) -> RegionObstacles {
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let mut near = RegionObstacles::default();
+    if is_finite_vec(&lo) && is_finite_vec(&hi) {
+        let m = Vec3::repeat(placement_cap(ctx.params).max(ctx.range));
+        near.build(ctx.obstacles, &(lo - m), &(hi + m));
+    }
+    near
 }
 
 /// Clearance beyond which the placement needs no more precision \[m\]: from `3 r_max − d_ol`
