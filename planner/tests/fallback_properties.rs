@@ -17,9 +17,8 @@
 //! * every path the search returns keeps `min_clearance` (sampled every 5 cm);
 //! * **honest status**: the paper's band started straight, and the band reseeded along the
 //!   found path, are updated a few times; no update reports `Ok` while the polyline is in
-//!   collision with an obstacle or below the seafloor (sampled every 5 cm). Above the surface
-//!   the band's status is known not to look yet (issue 10 §1.4): the ignored
-//!   `the_status_is_never_ok_above_the_surface` shows it and is to be enabled with that fix.
+//!   collision with an obstacle or below the seafloor (sampled every 5 cm), nor while it is
+//!   above the surface (`the_status_is_never_ok_above_the_surface`, issue 10 §1.4).
 
 mod common;
 
@@ -374,13 +373,10 @@ proptest! {
         assert_honest(&w, Band::new(band_params, w.start, &[w.goal]).unwrap(), "straight band", false);
     }
 
-    /// The paper's band over the same worlds, with the surface in the collision check: it
-    /// climbs over walls and hulls through the air (z < 0) and reports `Ok`, because the
-    /// band's status does not check the surface yet (issue 10 §1.4, planner helper's work).
-    /// Run with `cargo test -p seaband-planner --test fallback_properties -- --ignored`; enable
-    /// when that fix lands.
+    /// The paper's band over the same worlds, with the surface in the collision check: a band
+    /// that climbs over walls and hulls through the air (z < 0) must not report `Ok` (the
+    /// band's status checks the surface, issue 10 §1.4; this failed before that fix).
     #[test]
-    #[ignore = "fails until issue 10 §1.4 (band status checks the surface) lands"]
     fn the_status_is_never_ok_above_the_surface(s in spec()) {
         let w = build(&s);
         prop_assume!(brute_clearance(&w, &w.start) >= cell_clearance() + G);
