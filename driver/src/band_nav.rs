@@ -26,6 +26,17 @@ use crate::config::{DriverConfig, Preset};
 use crate::feeds::{ObstacleTable, ShapeMsg, TrackedObstacle};
 use crate::navigator::{NavOutput, NavStatus, Navigator};
 
+/// Parameters the planner or the guidance law refuses.
+#[derive(Debug, thiserror::Error)]
+pub enum NavConfigError {
+    /// `[planner]`.
+    #[error("[planner]: {0}")]
+    Planner(seaband_planner::ParamsError),
+    /// `[guidance]`.
+    #[error("[guidance]: {0}")]
+    Guidance(seaband_planner::ParamsError),
+}
+
 /// Band parameters from the config: the preset, the overrides, and the
 /// mission's acceptance radius.
 pub fn band_params(cfg: &DriverConfig) -> Result<BandParams, seaband_planner::ParamsError> {
@@ -107,9 +118,9 @@ impl BandNavigator {
     }
 
     /// From the config's `[planner]`, `[guidance]` and `[mission]`.
-    pub fn from_config(cfg: &DriverConfig) -> anyhow::Result<Self> {
-        let b = band_params(cfg).map_err(|e| anyhow::anyhow!("[planner]: {e}"))?;
-        let g = guidance_params(cfg).map_err(|e| anyhow::anyhow!("[guidance]: {e}"))?;
+    pub fn from_config(cfg: &DriverConfig) -> Result<Self, NavConfigError> {
+        let b = band_params(cfg).map_err(NavConfigError::Planner)?;
+        let g = guidance_params(cfg).map_err(NavConfigError::Guidance)?;
         Ok(Self::new(b, g))
     }
 

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::address::{LinkAddress, parse_link_address};
+use seaband_link::address::{AddressError, LinkAddress, parse_link_address};
+use seaband_link::ardusub::SubMode;
+use seaband_link::signing::KeyFormat;
 
 /// Errors of loading or validating a config file.
 #[derive(Debug, thiserror::Error)]
@@ -171,9 +173,47 @@ pub struct MissionSection {
     /// it for this long (s). Default 120.
     #[serde(default = "default_no_progress")]
     pub no_progress_timeout_s: f64,
-    /// Exit the driver once the last waypoint is reached (default true).
-    #[serde(default = "yes")]
+    /// What the vehicle does once the last waypoint is reached (default
+    /// `hold`). Heartbeats go on in every case.
+    #[serde(default)]
+    pub end_action: EndAction,
+    /// Exit the driver once the mission and its end action are done (default
+    /// false). Exiting stops our heartbeats, so ArduSub's GCS failsafe
+    /// (`FS_GCS_ENABLE`) acts after `FS_GCS_TIMEOUT`.
+    #[serde(default)]
     pub exit_when_done: bool,
+    /// The geodetic origin of the local NED frame: needed to accept mission
+    /// items in global frames (lat/lon). Default: none (global items are refused).
+    #[serde(default)]
+    pub origin: Option<OriginSection>,
+}
+
+/// What to do after the last waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EndAction {
+    /// Hold: zero velocity at the current heading (`MANUAL_CONTROL`: neutral sticks).
+    #[default]
+    Hold,
+    /// Fly the band to the surface above the last waypoint (`z = 0`), then hold.
+    Surface,
+    /// Fly the band back to the first waypoint, then hold.
+    Return,
+}
+
+/// `[mission.origin]`: the WGS-84 point of the local frame's origin (at the surface).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OriginSection {
+    /// Latitude (degrees north, WGS-84).
+    pub lat_deg: f64,
+    /// Longitude (degrees east, WGS-84).
+    pub lon_deg: f64,
+    /// Altitude of the sea surface at the origin (m), in the datum of the
+    /// mission's absolute altitudes (`MAV_FRAME_GLOBAL`: above mean sea level).
+    /// Default 0.
+    #[serde(default)]
+    pub alt_m: f64,
 }
 
 fn default_acceptance() -> f64 {
@@ -181,9 +221,6 @@ fn default_acceptance() -> f64 {
 }
 fn default_no_progress() -> f64 {
     120.0
-}
-fn yes() -> bool {
-    true
 }
 
 /// Where the vehicle's position and heading come from.
@@ -217,20 +254,33 @@ pub struct LinkSection {
     /// `udpin:HOST:PORT` (bind and wait for the vehicle).
     pub address: String,
     /// With `udpin:`, accept the vehicle only from these source IPs (default: any;
-    /// the first accepted sender is pinned either way). Ignored with `udpout:`.
+    /// the first accepted sender is pinned either way). Re-pinning to a new
+    /// source port needs this list. Ignored with `udpout:`.
     #[serde(default)]
     pub allowed_sources: Vec<IpAddr>,
+    /// With `udpin:` and `allowed_sources`: when the pinned vehicle has been
+    /// silent this long (s), its `HEARTBEAT` from a new address in
+    /// `allowed_sources` re-pins the link (a companion router restarted).
+    /// Default 1.0.
+    #[serde(default = "one_f64")]
+    pub repin_silence_s: f64,
     /// The vehicle's MAVLink system id (ArduSub default 1).
     #[serde(default = "one_u8")]
     pub vehicle_system_id: u8,
     /// The vehicle's MAVLink component id (autopilot: 1).
     #[serde(default = "one_u8")]
     pub vehicle_component_id: u8,
-    /// Our own system id (default 255, a GCS).
+    /// Our own system id. Default 255: ArduSub's `MAV_GCS_SYSID` (formerly
+    /// `SYSID_MYGCS`) default — ArduSub takes `MANUAL_CONTROL` and counts
+    /// heartbeats for its GCS failsafe only from that system id.
     #[serde(default = "gcs_sys")]
     pub system_id: u8,
-    /// Our own component id (default 190, `MAV_COMP_ID_MISSIONPLANNER`).
-    #[serde(default = "gcs_comp")]
+    /// Our own component id. Default 196 (`MAV_COMP_ID_OBSTACLE_AVOIDANCE`,
+    /// "plans a collision free path between two points"): not QGroundControl's
+    /// 190, so both can share the vehicle's link and system id 255 without
+    /// being taken for each other (routing, command acknowledgements, signing
+    /// streams).
+    #[serde(default = "own_comp")]
     pub component_id: u8,
     /// Extra peers (`system_id`, `component_id`) allowed to upload missions
     /// (e.g. a ground station forwarding through the same port). Default none.
@@ -245,12 +295,32 @@ pub struct LinkSection {
     /// How motion is commanded (default `velocity`).
     #[serde(default)]
     pub command: CommandMode,
-    /// Arm the vehicle at start (`MAV_CMD_COMPONENT_ARM_DISARM`). Default false.
+    /// Arm the vehicle at start (`MAV_CMD_COMPONENT_ARM_DISARM`). Default false:
+    /// the driver waits for the pilot to arm.
     #[serde(default)]
     pub arm: bool,
-    /// Switch ArduSub to this mode at start (`MAV_CMD_DO_SET_MODE`), e.g. `"guided"`. Default: never.
+    /// Switch ArduSub to this mode at start (`MAV_CMD_DO_SET_MODE`): `"guided"`
+    /// with `command = "velocity"`; `"manual"`, `"stabilize"` or `"alt_hold"`
+    /// (`"depth_hold"`) with `"manual_control"`. The driver then commands only
+    /// while the vehicle is in exactly this mode. Default: none — the driver
+    /// waits for a mode its command works in.
     #[serde(default)]
     pub set_mode: Option<ArduSubMode>,
+    /// How often a mode, arm or stream request is sent before the driver gives
+    /// up on it (with the last result reported). Default 3.
+    #[serde(default = "default_attempts")]
+    pub command_attempts: u32,
+    /// Seconds between repeats of an unanswered request. Default 1.0.
+    #[serde(default = "one_f64")]
+    pub command_retry_s: f64,
+    /// Ask the vehicle for the messages the driver needs at `loop.rate_hz`
+    /// (`MAV_CMD_SET_MESSAGE_INTERVAL`, falling back to `REQUEST_DATA_STREAM`).
+    /// Default true.
+    #[serde(default = "yes")]
+    pub request_streams: bool,
+    /// MAVLink 2 signing. Default: none (unsigned; signed frames are accepted unchecked).
+    #[serde(default)]
+    pub signing: Option<SigningSection>,
     /// Per-axis force scale of `MANUAL_CONTROL` `[X, Y, Z, N]` (N, N, N, N·m):
     /// the force that maps to ±1000. Required with `command = "manual_control"`.
     #[serde(default)]
@@ -263,38 +333,94 @@ fn one_u8() -> u8 {
 fn gcs_sys() -> u8 {
     255
 }
-fn gcs_comp() -> u8 {
-    190
+fn own_comp() -> u8 {
+    196
+}
+fn default_attempts() -> u32 {
+    3
+}
+fn yes() -> bool {
+    true
+}
+
+/// `[link.signing]`: MAVLink 2 signing with a shared key.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SigningSection {
+    /// The key file (relative to the config file).
+    pub key_file: PathBuf,
+    /// How the key file is written: `"hex"` (64 hex digits; default), `"raw"`
+    /// (32 bytes) or `"passphrase"` (one line; the key is its SHA-256, as
+    /// MAVProxy's `signing setup`).
+    #[serde(default)]
+    pub key_format: KeyFormat,
+    /// Our link id in the signatures we send. Default 0.
+    #[serde(default)]
+    pub link_id: u8,
+    /// Reject unsigned frames. Default true (false: accept them unchecked;
+    /// badly signed and replayed frames are refused either way).
+    #[serde(default = "yes")]
+    pub require: bool,
 }
 fn one_f64() -> f64 {
     1.0
 }
 
-/// ArduSub flight modes the driver may request (`custom_mode` numbers of ArduSub).
+/// ArduSub flight modes the driver may request: those its commands work in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ArduSubMode {
     /// GUIDED (custom mode 4): follows `SET_POSITION_TARGET_LOCAL_NED`.
     Guided,
-    /// MANUAL (custom mode 19): follows `MANUAL_CONTROL` directly.
+    /// MANUAL (custom mode 19): `MANUAL_CONTROL` straight to the thrusters —
+    /// the mode the topside force mapping is exact in.
     Manual,
-    /// STABILIZE (custom mode 0).
+    /// STABILIZE (custom mode 0): `MANUAL_CONTROL` translation as in MANUAL,
+    /// attitude stabilised, the yaw stick a rate demand.
     Stabilize,
-    /// ALT_HOLD (custom mode 2).
+    /// ALT_HOLD, QGroundControl's "Depth Hold" (custom mode 2): as STABILIZE,
+    /// the throttle a climb-rate demand around a held depth.
+    #[serde(alias = "depth_hold")]
     AltHold,
-    /// POSHOLD (custom mode 16).
-    PosHold,
 }
 
 impl ArduSubMode {
+    /// The ArduSub mode.
+    pub fn sub_mode(self) -> SubMode {
+        match self {
+            Self::Guided => SubMode::Guided,
+            Self::Manual => SubMode::Manual,
+            Self::Stabilize => SubMode::Stabilize,
+            Self::AltHold => SubMode::AltHold,
+        }
+    }
+
     /// ArduSub's `custom_mode` number.
     pub fn custom_mode(self) -> u32 {
+        self.sub_mode().custom_mode()
+    }
+}
+
+impl CommandMode {
+    /// The ArduSub modes in which this command moves the vehicle: GUIDED for
+    /// velocity setpoints (ArduSub ignores `SET_POSITION_TARGET_LOCAL_NED`
+    /// elsewhere); MANUAL, STABILIZE and ALT_HOLD for `MANUAL_CONTROL` (the
+    /// pilot-input modes; in the autopilot modes ArduSub flies itself).
+    pub fn modes(self) -> &'static [SubMode] {
         match self {
-            Self::Stabilize => 0,
-            Self::AltHold => 2,
-            Self::Guided => 4,
-            Self::PosHold => 16,
-            Self::Manual => 19,
+            Self::Velocity => &[SubMode::Guided],
+            Self::ManualControl => &[SubMode::Manual, SubMode::Stabilize, SubMode::AltHold],
+        }
+    }
+}
+
+impl LinkSection {
+    /// The modes the driver commands in: `set_mode` alone if given, else every
+    /// mode `command` works in ([`CommandMode::modes`]).
+    pub fn control_modes(&self) -> Vec<SubMode> {
+        match self.set_mode {
+            Some(m) => vec![m.sub_mode()],
+            None => self.command.modes().to_vec(),
         }
     }
 }
@@ -452,7 +578,7 @@ impl DriverConfig {
     }
 
     /// The parsed `link.address`.
-    pub fn link_address(&self) -> Result<LinkAddress, crate::address::AddressError> {
+    pub fn link_address(&self) -> Result<LinkAddress, AddressError> {
         parse_link_address(&self.link.address)
     }
 
@@ -550,6 +676,47 @@ impl DriverConfig {
             return Err(bad("link.address", e.to_string()));
         }
         positive("link.heartbeat_hz", self.link.heartbeat_hz)?;
+        positive("link.repin_silence_s", self.link.repin_silence_s)?;
+        positive("link.command_retry_s", self.link.command_retry_s)?;
+        if self.link.command_attempts == 0 {
+            return Err(bad("link.command_attempts", "must be at least 1".into()));
+        }
+        if let Some(m) = self.link.set_mode
+            && !self.link.command.modes().contains(&m.sub_mode())
+        {
+            return Err(bad(
+                "link.set_mode",
+                format!(
+                    "ArduSub does not follow {:?} commands in {}; use one of {}",
+                    self.link.command,
+                    m.sub_mode(),
+                    self.link
+                        .command
+                        .modes()
+                        .iter()
+                        .map(|m| m.name().to_lowercase())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        if let Some(o) = &self.mission.origin {
+            if !(o.lat_deg.is_finite() && o.lat_deg.abs() <= 90.0) {
+                return Err(bad(
+                    "mission.origin.lat_deg",
+                    format!("must be in [-90, 90], got {}", o.lat_deg),
+                ));
+            }
+            if !(o.lon_deg.is_finite() && o.lon_deg.abs() <= 180.0) {
+                return Err(bad(
+                    "mission.origin.lon_deg",
+                    format!("must be in [-180, 180], got {}", o.lon_deg),
+                ));
+            }
+            if !o.alt_m.is_finite() {
+                return Err(bad("mission.origin.alt_m", "must be finite".into()));
+            }
+        }
         if self.link.command == CommandMode::ManualControl {
             match self.link.manual_control_full_scale {
                 None => {
@@ -643,17 +810,25 @@ mod tests {
         assert_eq!(c.failsafe.link_timeout_s, 3.0);
         assert_eq!(c.mission.acceptance_radius_m, 1.0);
         assert_eq!(c.mission.no_progress_timeout_s, 120.0);
-        assert!(c.mission.exit_when_done);
+        assert!(!c.mission.exit_when_done);
+        assert_eq!(c.mission.end_action, EndAction::Hold);
+        assert_eq!(c.mission.origin, None);
         assert_eq!(c.mission.source, WaypointSource::Config);
         assert_eq!(c.link.vehicle_system_id, 1);
         assert_eq!(c.link.vehicle_component_id, 1);
         assert_eq!(c.link.system_id, 255);
-        assert_eq!(c.link.component_id, 190);
+        assert_eq!(c.link.component_id, 196);
         assert_eq!(c.link.heartbeat_hz, 1.0);
+        assert_eq!(c.link.repin_silence_s, 1.0);
         assert_eq!(c.link.command, CommandMode::Velocity);
         assert_eq!(c.link.state_source, StateSource::Mavlink);
         assert!(!c.link.arm);
         assert_eq!(c.link.set_mode, None);
+        assert_eq!(c.link.command_attempts, 3);
+        assert_eq!(c.link.command_retry_s, 1.0);
+        assert!(c.link.request_streams);
+        assert_eq!(c.link.signing, None);
+        assert_eq!(c.link.control_modes(), [SubMode::Guided]);
         assert_eq!(c.planner.preset, Preset::Field);
         assert_eq!(c.obstacles.timeout_s, 10.0);
         assert_eq!(c.log.status_period_s, 1.0);
@@ -737,5 +912,56 @@ mod tests {
         assert_eq!(ArduSubMode::Guided.custom_mode(), 4);
         assert_eq!(ArduSubMode::Manual.custom_mode(), 19);
         assert_eq!(ArduSubMode::AltHold.custom_mode(), 2);
+        assert_eq!(ArduSubMode::Stabilize.custom_mode(), 0);
+    }
+
+    #[test]
+    fn modes_must_suit_the_command() {
+        let with = |link: &str| parse(&MINIMAL.replace("[link]", &format!("[link]\n{link}")));
+        let e = with("set_mode = \"manual\"").unwrap_err().to_string();
+        assert!(e.contains("link.set_mode") && e.contains("guided"), "{e}");
+        let c = with("set_mode = \"guided\"").unwrap();
+        assert_eq!(c.link.control_modes(), [SubMode::Guided]);
+        let mc = "command = \"manual_control\"\nmanual_control_full_scale = [1.0, 1.0, 1.0, 1.0]";
+        let c = with(mc).unwrap();
+        assert_eq!(
+            c.link.control_modes(),
+            [SubMode::Manual, SubMode::Stabilize, SubMode::AltHold]
+        );
+        let c = with(&format!("{mc}\nset_mode = \"depth_hold\"")).unwrap();
+        assert_eq!(c.link.control_modes(), [SubMode::AltHold]);
+        assert!(with(&format!("{mc}\nset_mode = \"guided\"")).is_err());
+        assert!(with("set_mode = \"pos_hold\"").is_err());
+    }
+
+    #[test]
+    fn signing_and_origin_tables() {
+        let c = parse(&format!(
+            "{MINIMAL}\n[link.signing]\nkey_file = \"sub.key\"\n[mission.origin]\nlat_deg = 63.4\nlon_deg = 10.4\n"
+        ))
+        .unwrap();
+        let s = c.link.signing.unwrap();
+        assert_eq!(s.key_file, PathBuf::from("sub.key"));
+        assert_eq!(s.key_format, KeyFormat::Hex);
+        assert_eq!(s.link_id, 0);
+        assert!(s.require);
+        assert_eq!(
+            c.mission.origin,
+            Some(OriginSection {
+                lat_deg: 63.4,
+                lon_deg: 10.4,
+                alt_m: 0.0
+            })
+        );
+        let e = parse(&format!(
+            "{MINIMAL}\n[mission.origin]\nlat_deg = 91.0\nlon_deg = 0.0\n"
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("mission.origin.lat_deg"), "{e}");
+        let e = parse(&format!(
+            "{MINIMAL}\n[link.signing]\nkey_file = \"k\"\nkey_format = \"base64\"\n"
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("key_format"), "{e}");
     }
 }

@@ -4,39 +4,52 @@
 //! Each cycle:
 //!
 //! 1. drain the positioning and obstacle feeds, expire old obstacles;
-//! 2. if the fix is fresh and waypoints remain: band update → guidance
-//!    ([`Navigator::step`], timed for [`CycleStats`]);
-//! 3. the failsafe decision ([`crate::failsafe::decide`]);
-//! 4. send the setpoint (velocity + yaw, or `MANUAL_CONTROL` from a force), a
+//! 2. the link: lost or up; the mode/arm state machine ([`crate::engage`])
+//!    and the stream requests ([`crate::streams`]) send what they need;
+//! 3. if the driver is in control, the fix is fresh and waypoints remain: band
+//!    update → guidance ([`Navigator::step`], timed for [`CycleStats`]);
+//! 4. the failsafe decision ([`crate::failsafe::decide`]);
+//! 5. send the setpoint (velocity + yaw, or `MANUAL_CONTROL` from a force), a
 //!    hold, or nothing;
-//! 5. one JSON log line (optional) and, every `log.status_period_s`, a status
-//!    line on stdout.
+//! 6. one JSON log line (optional) and, every `log.status_period_s`, a status
+//!    line on stdout. Events (link, mode and arming, streams, re-pins, the
+//!    vehicle's `STATUSTEXT`) are printed when they happen.
 //!
 //! Between cycles the loop waits on the MAVLink socket and handles messages as
-//! they come (heartbeats, state, mission upload). With `loop.cycle_on_state`,
-//! a new position message starts a cycle at once (lock-step with the SIL
-//! simulator); the timer still runs a cycle when none arrives, so the stale-state
-//! failsafe acts even when the vehicle falls silent.
+//! they come ([`crate::inbound`]). Cycles and heartbeats run on deadline
+//! grids ([`crate::schedule::Deadline`]), so the loop keeps its rate. With
+//! `loop.cycle_on_state`, a new position message starts a cycle at once
+//! (lock-step with the SIL simulator) and restarts the timer, which then runs
+//! a cycle only when no state arrives, so the stale-state failsafe acts even
+//! when the vehicle falls silent.
+//!
+//! When the last waypoint is reached the driver carries out
+//! `mission.end_action` (hold, or fly the band to the surface or back to the
+//! first waypoint, then hold) and keeps sending heartbeats: falling silent would
+//! trigger ArduSub's GCS failsafe. It exits only with `mission.exit_when_done`.
 
 use std::fs::File;
 use std::io::{LineWriter, Write};
 use std::time::{Duration, Instant};
 
-use mavlink::MavHeader;
-use mavlink::dialects::ardupilotmega::{MavMessage, MavModeFlag};
 use nalgebra::Vector3;
+use seaband_link::endpoint::{EndpointConfig, LinkCounters, MavEndpoint, Repin};
+use seaband_link::signing::{KeyError, SigningConfig, SigningKey};
 
-use crate::config::{CommandMode, DriverConfig, StateSource, WaypointSource};
+use crate::config::{CommandMode, DriverConfig, EndAction, StateSource};
 use crate::cycle_stats::CycleStats;
+use crate::engage::{EngageConfig, Engagement, Phase, Request, VehicleStatus};
 use crate::failsafe::{
     Action, FailsafeInputs, FailsafeTimeouts, HoldReason, ProgressMonitor, decide,
 };
-use crate::feeds::{JsonLinesSocket, ObstacleTable, ObstacleUpdate, parse_fix, parse_obstacle};
-use crate::link::MavEndpoint;
+use crate::feeds::{JsonLinesSocket, ObstacleTable, ObstacleUpdate};
+use crate::geodetic::{GeodeticError, LocalFrame};
 use crate::messages;
-use crate::mission::{ItemIn, MissionReceiver, MissionReply};
+use crate::mission::MissionReceiver;
 use crate::navigator::{NavOutput, NavStatus, Navigator};
+use crate::schedule::Deadline;
 use crate::state::VehicleState;
+use crate::streams::{self, StreamRequest, StreamRequester};
 
 /// Turns a desired velocity and heading into a body force (for `MANUAL_CONTROL`).
 pub trait ForceController {
@@ -57,6 +70,15 @@ pub enum DriverError {
         /// The error.
         source: std::io::Error,
     },
+    /// `link.address` does not parse (the config's validation prevents this).
+    #[error("link.address: {0}")]
+    Address(#[from] seaband_link::address::AddressError),
+    /// The signing key could not be read.
+    #[error("link.signing: {0}")]
+    Key(#[from] KeyError),
+    /// `mission.origin` is not a valid geodetic position.
+    #[error("mission.origin: {0}")]
+    Origin(#[from] GeodeticError),
     /// The cycle log could not be written.
     #[error("cycle log: {0}")]
     Log(std::io::Error),
@@ -72,10 +94,23 @@ pub enum DriverError {
 /// Why [`Driver::run`] returned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
-    /// Every waypoint was reached.
+    /// Every waypoint was reached and the end action done (with `mission.exit_when_done`).
     MissionComplete,
     /// The stop condition asked to stop.
     Stopped,
+}
+
+/// Where the mission stands.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionState {
+    /// Flying the waypoints (or waiting for some).
+    #[default]
+    Flying,
+    /// All waypoints reached; flying the end action's leg (surface, return).
+    EndLeg,
+    /// All waypoints reached and the end action done: holding.
+    Done,
 }
 
 /// A running summary (for the status line, the exit report and tests).
@@ -87,6 +122,8 @@ pub struct Report {
     pub waypoints_reached: usize,
     /// Waypoints in the current mission.
     pub waypoints_total: usize,
+    /// The mission's state.
+    pub mission: MissionState,
     /// The current target waypoint is judged unreachable (no progress).
     pub unreachable: bool,
     /// Times the link was lost.
@@ -95,6 +132,8 @@ pub struct Report {
     pub stale_holds: u64,
     /// Cycles that held because the planner was blocked.
     pub blocked_holds: u64,
+    /// Cycles without motion commands because the driver was not in control.
+    pub standby_cycles: u64,
     /// Velocity or force setpoints sent.
     pub setpoints_sent: u64,
     /// Missions received over MAVLink.
@@ -103,11 +142,21 @@ pub struct Report {
     pub last_action: Option<Action>,
 }
 
+/// The vehicle part of a cycle-log line.
+#[derive(serde::Serialize)]
+struct VehicleLog {
+    phase: Phase,
+    mode: Option<String>,
+    armed: Option<bool>,
+}
+
 #[derive(serde::Serialize)]
 struct LogLine<'a> {
     t: f64,
     cycle: u64,
     action: Action,
+    vehicle: VehicleLog,
+    mission: MissionState,
     position: [f64; 3],
     heading: f64,
     fix_age_s: Option<f64>,
@@ -115,13 +164,15 @@ struct LogLine<'a> {
     planner_ms: Option<f64>,
     command: [f64; 4],
     obstacles: usize,
-    link: crate::link::LinkCounters,
+    link: LinkCounters,
     unreachable: bool,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    events: Vec<String>,
 }
 
 /// The driver: links, state, mission, planner, failsafes.
 pub struct Driver<N: Navigator> {
-    cfg: DriverConfig,
+    pub(crate) cfg: DriverConfig,
     /// The MAVLink link.
     pub link: MavEndpoint,
     /// The positioning feed.
@@ -134,30 +185,53 @@ pub struct Driver<N: Navigator> {
     force: Option<Box<dyn ForceController>>,
     /// The vehicle state.
     pub state: VehicleState,
-    mission: MissionReceiver,
-    mission_uploader: (u8, u8),
-    waypoints: Vec<Vector3<f64>>,
-    mission_pending: bool,
+    pub(crate) mission: MissionReceiver,
+    pub(crate) mission_uploader: (u8, u8),
+    pub(crate) waypoints: Vec<Vector3<f64>>,
+    pub(crate) mission_pending: bool,
+    end_target: Option<Vector3<f64>>,
     progress: ProgressMonitor,
     clock: Instant,
-    last_heartbeat_s: Option<f64>,
-    vehicle_base_mode: u8,
-    vehicle_custom_mode: u32,
-    next_cycle_s: f64,
-    next_heartbeat_s: f64,
+    pub(crate) last_heartbeat_s: Option<f64>,
+    /// The mode and arming state machine.
+    pub engagement: Engagement,
+    pub(crate) streams: StreamRequester,
+    cycle_deadline: Deadline,
+    heartbeat_deadline: Deadline,
     next_status_s: f64,
-    next_command_s: f64,
     last_control: Option<(f64, u32)>,
-    new_state: bool,
+    pub(crate) new_state: bool,
     link_was_up: bool,
+    repins_seen: u64,
+    pub(crate) events: Vec<String>,
     /// Planner step durations.
     pub stats: CycleStats,
     /// Summary.
     pub report: Report,
     log: Option<LineWriter<File>>,
-    last_nav: Option<NavOutput>,
     #[cfg(feature = "rerun")]
-    live: Option<crate::live::LiveBand>,
+    pub(crate) live: Option<crate::live::LiveBand>,
+}
+
+/// The link's signing from the config: the key file read and checked.
+pub fn signing_config(cfg: &DriverConfig) -> Result<Option<SigningConfig>, KeyError> {
+    let Some(s) = &cfg.link.signing else {
+        return Ok(None);
+    };
+    let key = SigningKey::load(&cfg.resolve(&s.key_file), s.key_format)?;
+    Ok(Some(SigningConfig {
+        key,
+        link_id: s.link_id,
+        require_signed: s.require,
+    }))
+}
+
+/// The geodetic frame of `mission.origin`, if any.
+pub fn origin_frame(cfg: &DriverConfig) -> Result<Option<LocalFrame>, GeodeticError> {
+    cfg.mission
+        .origin
+        .map(|o| LocalFrame::new(o.lat_deg, o.lon_deg, o.alt_m))
+        .transpose()
 }
 
 impl<N: Navigator> Driver<N> {
@@ -170,39 +244,36 @@ impl<N: Navigator> Driver<N> {
         if cfg.link.command == CommandMode::ManualControl && force.is_none() {
             return Err(DriverError::NoForceController);
         }
-        let mut allowed = vec![(cfg.link.vehicle_system_id, cfg.link.vehicle_component_id)];
-        allowed.extend(cfg.link.mission_peers.iter().map(|p| (p[0], p[1])));
-        let address = cfg.link_address().map_err(|e| DriverError::Socket {
-            what: "the MAVLink link",
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
+        let vehicle_id = (cfg.link.vehicle_system_id, cfg.link.vehicle_component_id);
+        let mut peers = vec![vehicle_id];
+        peers.extend(cfg.link.mission_peers.iter().map(|p| (p[0], p[1])));
+        let endpoint = EndpointConfig {
+            system_id: cfg.link.system_id,
+            component_id: cfg.link.component_id,
+            peers,
+            allowed_ips: cfg.link.allowed_sources.clone(),
+            repin: Some(Repin {
+                id: vehicle_id,
+                silence: Duration::from_secs_f64(cfg.link.repin_silence_s),
+            }),
+            signing: signing_config(&cfg)?,
+        };
+        let link = MavEndpoint::open(cfg.link_address()?, endpoint).map_err(|source| {
+            DriverError::Socket {
+                what: "the MAVLink link",
+                source,
+            }
         })?;
-        let mut link =
-            MavEndpoint::open(address, cfg.link.system_id, cfg.link.component_id, allowed)
-                .map_err(|source| DriverError::Socket {
-                    what: "the MAVLink link",
-                    source,
-                })?;
-        link.restrict_sources(cfg.link.allowed_sources.clone());
+        let bind = |b, allowed: &Vec<_>, what| {
+            JsonLinesSocket::bind(b, allowed.clone())
+                .map_err(|source| DriverError::Socket { what, source })
+        };
         let positioning = match &cfg.positioning {
-            Some(p) => Some(
-                JsonLinesSocket::bind(p.bind, p.allowed_sources.clone()).map_err(|source| {
-                    DriverError::Socket {
-                        what: "the positioning feed",
-                        source,
-                    }
-                })?,
-            ),
+            Some(p) => Some(bind(p.bind, &p.allowed_sources, "the positioning feed")?),
             None => None,
         };
         let obstacle_feed = match cfg.obstacles.bind {
-            Some(b) => Some(
-                JsonLinesSocket::bind(b, cfg.obstacles.allowed_sources.clone()).map_err(
-                    |source| DriverError::Socket {
-                        what: "the obstacle feed",
-                        source,
-                    },
-                )?,
-            ),
+            Some(b) => Some(bind(b, &cfg.obstacles.allowed_sources, "the obstacle feed")?),
             None => None,
         };
         let log = match &cfg.log.cycle_log {
@@ -237,7 +308,28 @@ impl<N: Navigator> Driver<N> {
             waypoints_total: waypoints.len(),
             ..Report::default()
         };
+        let engagement = Engagement::new(EngageConfig {
+            modes: cfg.link.control_modes(),
+            request_mode: cfg.link.set_mode.map(|m| m.sub_mode()),
+            arm: cfg.link.arm,
+            retry_s: cfg.link.command_retry_s,
+            attempts: cfg.link.command_attempts,
+        });
+        let wanted = match (cfg.link.request_streams, cfg.link.state_source) {
+            (false, _) => Vec::new(),
+            (true, StateSource::Mavlink) => vec![streams::LOCAL_POSITION_NED, streams::ATTITUDE],
+            (true, StateSource::Positioning) => vec![streams::ATTITUDE],
+        };
+        let streams = StreamRequester::new(
+            wanted,
+            cfg.cycle.rate_hz,
+            cfg.link.command_retry_s,
+            cfg.link.command_attempts,
+        );
         Ok(Self {
+            mission: MissionReceiver::new(origin_frame(&cfg)?),
+            cycle_deadline: Deadline::new(1.0 / cfg.cycle.rate_hz, 0.0),
+            heartbeat_deadline: Deadline::new(1.0 / cfg.link.heartbeat_hz, 0.0),
             mission_pending: !waypoints.is_empty(),
             waypoints,
             cfg,
@@ -248,24 +340,22 @@ impl<N: Navigator> Driver<N> {
             nav,
             force,
             state: VehicleState::default(),
-            mission: MissionReceiver::default(),
             mission_uploader: (0, 0),
+            end_target: None,
             progress,
             clock: Instant::now(),
             last_heartbeat_s: None,
-            vehicle_base_mode: 0,
-            vehicle_custom_mode: 0,
-            next_cycle_s: 0.0,
-            next_heartbeat_s: 0.0,
+            engagement,
+            streams,
             next_status_s: 0.0,
-            next_command_s: 0.0,
             last_control: None,
             new_state: false,
             link_was_up: false,
+            repins_seen: 0,
+            events: Vec::new(),
             stats: CycleStats::default(),
             report,
             log,
-            last_nav: None,
             #[cfg(feature = "rerun")]
             live,
         })
@@ -285,8 +375,15 @@ impl<N: Navigator> Driver<N> {
         1.0 / self.cfg.cycle.rate_hz
     }
 
-    /// Runs until the mission is complete (with `mission.exit_when_done`) or
-    /// `stop` returns true (checked every loop turn).
+    pub(crate) fn vehicle_target(&self) -> (u8, u8) {
+        (
+            self.cfg.link.vehicle_system_id,
+            self.cfg.link.vehicle_component_id,
+        )
+    }
+
+    /// Runs until the mission and its end action are done (with
+    /// `mission.exit_when_done`) or `stop` returns true (checked every loop turn).
     pub fn run(&mut self, mut stop: impl FnMut(&Self) -> bool) -> Result<Outcome, DriverError> {
         loop {
             if stop(self) {
@@ -294,189 +391,78 @@ impl<N: Navigator> Driver<N> {
                 return Ok(Outcome::Stopped);
             }
             let now = self.now_s();
-            if now >= self.next_heartbeat_s {
+            if self.heartbeat_deadline.due(now) {
                 self.link.send(&messages::gcs_heartbeat());
-                self.next_heartbeat_s = now + 1.0 / self.cfg.link.heartbeat_hz;
+                self.heartbeat_deadline.advance(now);
             }
-            let due = now >= self.next_cycle_s || (self.cfg.cycle.cycle_on_state && self.new_state);
-            if due {
+            let on_state = self.cfg.cycle.cycle_on_state && self.new_state;
+            if on_state || self.cycle_deadline.due(now) {
                 self.new_state = false;
                 self.cycle(now)?;
-                self.next_cycle_s = now + self.period_s();
-                if self.cfg.mission.exit_when_done
-                    && !self.mission_pending
-                    && self.report.waypoints_total > 0
-                    && self.report.waypoints_reached >= self.report.waypoints_total
-                {
+                if on_state {
+                    self.cycle_deadline.restart_after(now);
+                } else {
+                    self.cycle_deadline.advance(now);
+                }
+                if self.cfg.mission.exit_when_done && self.report.mission == MissionState::Done {
                     self.finish()?;
                     return Ok(Outcome::MissionComplete);
                 }
                 continue;
             }
             // Wait for MAVLink input until the next deadline; poll the feeds often.
-            let deadline = self.next_cycle_s.min(self.next_heartbeat_s);
+            let deadline = self
+                .cycle_deadline
+                .next_s()
+                .min(self.heartbeat_deadline.next_s());
             let mut wait = (deadline - self.now_s()).max(0.0);
             if self.positioning.is_some() || self.obstacle_feed.is_some() {
                 wait = wait.min(0.005);
             }
-            let wait = Duration::from_secs_f64(wait.min(0.1));
-            match self.link.recv(Some(wait)) {
-                Ok(Some(msgs)) => {
-                    for (h, m) in msgs {
-                        self.handle(h, m);
+            match self.link.recv(Some(Duration::from_secs_f64(wait.min(0.1)))) {
+                Ok(Some(frames)) => {
+                    for f in frames {
+                        self.handle(f);
                     }
                 }
                 Ok(None) => {}
                 Err(_) => std::thread::sleep(Duration::from_millis(1)),
             }
-            self.drain_positioning();
+            if self.link.counters.repins > self.repins_seen {
+                self.repins_seen = self.link.counters.repins;
+                let to = self.link.peer().map_or("-".to_owned(), |p| p.to_string());
+                self.event(format!("link re-pinned to the vehicle at {to}"));
+                self.streams.restart();
+            }
+            self.drain_feeds();
         }
     }
 
     fn finish(&mut self) -> Result<(), DriverError> {
+        self.flush_events();
         if let Some(log) = self.log.as_mut() {
             log.flush().map_err(DriverError::Log)?;
         }
         Ok(())
     }
 
-    /// Handles one accepted MAVLink message.
-    pub fn handle(&mut self, h: MavHeader, m: MavMessage) {
-        let now = self.now_s();
-        let from_vehicle = h.system_id == u32::from(self.cfg.link.vehicle_system_id)
-            && h.component_id == self.cfg.link.vehicle_component_id;
-        let from_mavlink_state = self.cfg.link.state_source == StateSource::Mavlink;
-        match m {
-            MavMessage::HEARTBEAT(hb) if from_vehicle => {
-                self.last_heartbeat_s = Some(now);
-                self.vehicle_base_mode = hb.base_mode.bits();
-                self.vehicle_custom_mode = hb.custom_mode;
-            }
-            // Answers to our arm / set-mode commands: the heartbeat shows the result.
-            MavMessage::COMMAND_ACK(_) if from_vehicle => {}
-            MavMessage::LOCAL_POSITION_NED(p) if from_vehicle && from_mavlink_state => {
-                if self.state.on_local_position(
-                    now,
-                    p.time_boot_ms,
-                    [p.x, p.y, p.z],
-                    [p.vx, p.vy, p.vz],
-                ) {
-                    self.new_state = true;
-                }
-            }
-            MavMessage::ATTITUDE(a) if from_vehicle => {
-                // With the positioning feed the heading still comes from ATTITUDE
-                // unless the feed carries one (it then overwrites this).
-                self.state.on_attitude(now, a.yaw, a.yawspeed);
-            }
-            MavMessage::ODOMETRY(o) if from_vehicle && from_mavlink_state => {
-                let ok = self.state.on_odometry(
-                    now,
-                    (o.time_usec / 1000) as u32,
-                    o.frame_id as u32 as u8,
-                    o.child_frame_id as u32 as u8,
-                    [o.x, o.y, o.z],
-                    o.q,
-                    [o.vx, o.vy, o.vz],
-                    o.yawspeed,
-                );
-                if ok {
-                    self.new_state = true;
-                }
-            }
-            MavMessage::MISSION_COUNT(c)
-                if self.addressed_to_us(c.target_system, c.target_component) =>
-            {
-                if self.cfg.mission.source == WaypointSource::Mavlink {
-                    self.mission_uploader = (h.system_id as u8, h.component_id);
-                    let r = self.mission.on_count(now, c.count);
-                    self.mission_reply(r);
-                } else {
-                    self.link.counters.unexpected += 1;
-                }
-            }
-            MavMessage::MISSION_ITEM_INT(i)
-                if self.addressed_to_us(i.target_system, i.target_component) =>
-            {
-                if self.cfg.mission.source == WaypointSource::Mavlink
-                    && (h.system_id as u8, h.component_id) == self.mission_uploader
-                {
-                    let r = self.mission.on_item(
-                        now,
-                        ItemIn {
-                            seq: i.seq,
-                            frame: i.frame as u32 as u8,
-                            command: i.command as u32 as u16,
-                            x: i.x,
-                            y: i.y,
-                            z: i.z,
-                        },
-                    );
-                    self.mission_reply(r);
-                } else {
-                    self.link.counters.unexpected += 1;
-                }
-            }
-            _ => self.link.counters.unexpected += 1,
-        }
+    /// Records an event: printed now, and logged with the next cycle.
+    pub(crate) fn event(&mut self, text: String) {
+        println!("seaband-driver: {text}");
+        self.events.push(text);
     }
 
-    fn addressed_to_us(&self, sys: u8, comp: u8) -> bool {
-        sys == self.cfg.link.system_id && (comp == self.cfg.link.component_id || comp == 0)
-    }
-
-    fn mission_reply(&mut self, r: MissionReply) {
-        let to = self.mission_uploader;
-        match r {
-            MissionReply::None => {}
-            MissionReply::Request(seq) => {
-                self.link.send(&messages::mission_request(to, seq));
-            }
-            MissionReply::Accepted(w) => {
-                self.link.send(&messages::mission_ack(to, None));
-                self.report.missions_uploaded += 1;
-                self.report.waypoints_total = w.len();
-                self.report.waypoints_reached = 0;
-                #[cfg(feature = "rerun")]
-                if let Some(live) = &self.live {
-                    live.set_mission(&w);
-                }
-                self.waypoints = w;
-                self.mission_pending = true;
-            }
-            MissionReply::Rejected(e) => {
-                self.link.send(&messages::mission_ack(to, Some(e)));
-            }
-        }
-    }
-
-    fn drain_positioning(&mut self) {
-        let now = self.now_s();
-        if let Some(feed) = self.positioning.as_mut() {
-            let mut newest: Option<crate::feeds::PositionFix> = None;
-            let mut last_t = f64::NEG_INFINITY;
-            feed.drain(|l| match parse_fix(l) {
-                Some(f) if f.t > last_t => {
-                    last_t = f.t;
-                    newest = Some(f);
-                    Ok(true)
-                }
-                Some(_) => Ok(false),
-                None => Err(()),
-            });
-            if let Some(f) = newest
-                && self.cfg.link.state_source == StateSource::Positioning
-            {
-                self.state.on_fix(now, f.position, f.heading);
-                self.new_state = true;
-            }
-        }
-        if let Some(feed) = self.obstacle_feed.as_mut() {
-            let table = &mut self.obstacles;
-            feed.drain(|l| match parse_obstacle(l, now) {
-                Some(u) => Ok(table.apply(u)),
-                None => Err(()),
-            });
+    /// Prints and queues the state machines' events.
+    fn flush_events(&mut self) {
+        let mut texts: Vec<String> = self
+            .engagement
+            .take_events()
+            .iter()
+            .map(ToString::to_string)
+            .collect();
+        texts.extend(self.streams.take_reports());
+        for t in texts {
+            self.event(t);
         }
     }
 
@@ -490,36 +476,40 @@ impl<N: Navigator> Driver<N> {
         }
     }
 
-    fn link_up(&self, now: f64) -> bool {
+    pub(crate) fn link_up(&self, now: f64) -> bool {
         self.last_heartbeat_s
             .is_some_and(|t| now - t <= self.cfg.failsafe.link_timeout_s)
     }
 
-    fn send_mode_commands(&mut self, now: f64) {
-        if now < self.next_command_s || !self.link_up(now) {
-            return;
+    /// The link's state, and the requests of the mode/arm and stream state machines.
+    fn service_link(&mut self, now: f64) {
+        let link_up = self.link_up(now);
+        if self.link_was_up && !link_up {
+            self.report.link_losses += 1;
+            self.engagement.on_link_lost();
         }
-        let target = (
-            self.cfg.link.vehicle_system_id,
-            self.cfg.link.vehicle_component_id,
-        );
-        let mut sent = false;
-        if let Some(mode) = self.cfg.link.set_mode
-            && self.vehicle_custom_mode != mode.custom_mode()
-        {
-            self.link
-                .send(&messages::set_mode(target, mode.custom_mode()));
-            sent = true;
+        self.link_was_up = link_up;
+        let target = self.vehicle_target();
+        if let Some(r) = self.engagement.poll(now) {
+            let msg = match r {
+                Request::Mode(m) => messages::set_mode(target, m.custom_mode()),
+                Request::Arm => messages::arm(target),
+            };
+            self.link.send(&msg);
         }
-        if self.cfg.link.arm
-            && self.vehicle_base_mode & MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED.bits() == 0
-        {
-            self.link.send(&messages::arm(target));
-            sent = true;
+        if link_up && let Some(r) = self.streams.poll(now) {
+            let msg = match r {
+                StreamRequest::Interval {
+                    message_id,
+                    interval_us,
+                } => messages::set_message_interval(target, message_id, interval_us),
+                StreamRequest::DataStream { group, rate_hz } => {
+                    messages::request_data_stream(target, group, rate_hz)
+                }
+            };
+            self.link.send(&msg);
         }
-        if sent {
-            self.next_command_s = now + 1.0;
-        }
+        self.flush_events();
     }
 
     /// The time step of the force loop (s): the vehicle's clock (`time_boot_ms`
@@ -537,13 +527,54 @@ impl<N: Navigator> Driver<N> {
         dt.clamp(1e-3, 1.0)
     }
 
+    /// The mission's progress after a planner step: every waypoint reached →
+    /// the end action's leg (or done); the leg flown → done.
+    fn advance_mission(&mut self, nav: Option<&NavOutput>) {
+        let all_reached = self.report.waypoints_total > 0
+            && self.report.waypoints_reached >= self.report.waypoints_total;
+        match self.report.mission {
+            MissionState::Flying if all_reached && !self.mission_pending => {
+                let target = match self.cfg.mission.end_action {
+                    EndAction::Hold => None,
+                    EndAction::Surface => self.waypoints.last().map(|w| Vector3::new(w.x, w.y, 0.0)),
+                    EndAction::Return => self.waypoints.first().copied(),
+                };
+                match target {
+                    Some(t) => {
+                        self.nav.set_mission(self.state.position, &[t]);
+                        self.end_target = Some(t);
+                        self.report.mission = MissionState::EndLeg;
+                        self.event(format!(
+                            "mission complete: {:?} to [{:.2}, {:.2}, {:.2}]",
+                            self.cfg.mission.end_action, t.x, t.y, t.z
+                        ));
+                    }
+                    None => {
+                        self.report.mission = MissionState::Done;
+                        self.event("mission complete: holding".into());
+                    }
+                }
+            }
+            MissionState::EndLeg
+                if nav.is_some_and(|n| n.remaining_waypoints == 0 || n.status == NavStatus::Done) =>
+            {
+                self.report.mission = MissionState::Done;
+                self.event(format!(
+                    "end action {:?} done: holding",
+                    self.cfg.mission.end_action
+                ));
+            }
+            _ => {}
+        }
+    }
+
     /// One cycle at driver time `now` (s).
     pub fn cycle(&mut self, now: f64) -> Result<(), DriverError> {
-        self.drain_positioning();
+        self.drain_feeds();
         self.obstacles.expire(now, self.cfg.obstacles.timeout_s);
         let r = self.mission.on_tick(now);
         self.mission_reply(r);
-        self.send_mode_commands(now);
+        self.service_link(now);
         self.report.cycles += 1;
 
         let fix_s = self.state.fix_s();
@@ -552,12 +583,22 @@ impl<N: Navigator> Driver<N> {
             self.nav.set_mission(self.state.position, &self.waypoints);
             self.mission_pending = false;
             self.report.waypoints_reached = 0;
+            self.report.mission = MissionState::Flying;
+            self.end_target = None;
         }
-        let has_waypoints = !self.mission_pending
-            && self.report.waypoints_total > 0
-            && self.report.waypoints_reached < self.report.waypoints_total;
+        let engaged = self.engagement.engaged();
+        let flying = !self.mission_pending
+            && match self.report.mission {
+                MissionState::Flying => {
+                    self.report.waypoints_total > 0
+                        && self.report.waypoints_reached < self.report.waypoints_total
+                }
+                MissionState::EndLeg => true,
+                MissionState::Done => false,
+            };
         let mut planner_ms = None;
-        if fresh && has_waypoints {
+        let mut nav = None;
+        if fresh && flying && engaged {
             let t0 = Instant::now();
             let out = self
                 .nav
@@ -565,24 +606,29 @@ impl<N: Navigator> Driver<N> {
             let dt = t0.elapsed().as_secs_f64();
             self.stats.record(dt);
             planner_ms = Some(dt * 1e3);
-            self.report.waypoints_reached = self
-                .report
-                .waypoints_total
-                .saturating_sub(out.remaining_waypoints);
-            self.last_nav = Some(out);
-        } else if !has_waypoints {
-            self.last_nav = None;
+            if self.report.mission == MissionState::Flying {
+                self.report.waypoints_reached = self
+                    .report
+                    .waypoints_total
+                    .saturating_sub(out.remaining_waypoints);
+            }
+            nav = Some(out);
         }
+        self.advance_mission(nav.as_ref());
         let dt = self.control_dt(now);
-        let nav = self.last_nav.as_ref().filter(|_| planner_ms.is_some());
-        let blocked = nav.is_some_and(|n| matches!(n.status, NavStatus::Blocked(_)));
-        let has_waypoints = has_waypoints
-            && !nav.is_some_and(|n| n.status == NavStatus::Done || n.remaining_waypoints == 0);
-        let link_up = self.link_up(now);
+        let blocked = nav
+            .as_ref()
+            .is_some_and(|n| matches!(n.status, NavStatus::Blocked(_)));
+        let has_waypoints = self.report.mission != MissionState::Done
+            && flying
+            && !nav
+                .as_ref()
+                .is_some_and(|n| n.status == NavStatus::Done || n.remaining_waypoints == 0);
         let action = decide(
             &FailsafeInputs {
                 now_s: now,
                 last_heartbeat_s: self.last_heartbeat_s,
+                engaged,
                 last_fix_s: fix_s,
                 planner_blocked: blocked,
                 has_waypoints,
@@ -592,76 +638,29 @@ impl<N: Navigator> Driver<N> {
                 link_s: self.cfg.failsafe.link_timeout_s,
             },
         );
-        if self.link_was_up && !link_up {
-            self.report.link_losses += 1;
-        }
-        self.link_was_up = link_up;
         match action {
             Action::Hold(HoldReason::StaleState) => self.report.stale_holds += 1,
             Action::Hold(HoldReason::PlannerBlocked) => self.report.blocked_holds += 1,
+            Action::Standby => self.report.standby_cycles += 1,
             _ => {}
         }
-        if fresh {
-            let target = nav.and_then(|n| n.target_waypoint).map(Vector3::from);
+        if matches!(action, Action::Silent | Action::Standby) {
+            // Not steering: no-progress is not the waypoint's fault.
+            self.progress.update(now, None, &self.state.position);
+        } else if fresh {
+            let target = nav.as_ref().and_then(|n| n.target_waypoint).map(Vector3::from);
             self.report.unreachable = self.progress.update(now, target, &self.state.position);
         }
-
-        let (v_d, psi_d) = match (action, nav) {
-            (Action::Track, Some(n)) => (n.velocity_world, n.heading),
-            _ => ([0.0; 3], self.state.heading),
-        };
-        let target = (
-            self.cfg.link.vehicle_system_id,
-            self.cfg.link.vehicle_component_id,
-        );
-        let mut command = [v_d[0], v_d[1], v_d[2], psi_d];
-        if action != Action::Silent {
-            let msg = match self.cfg.link.command {
-                CommandMode::Velocity => {
-                    messages::velocity_setpoint(target, self.state.vehicle_time_ms, v_d, psi_d)
-                }
-                CommandMode::ManualControl => {
-                    let scale = self.cfg.link.manual_control_full_scale.unwrap_or([1.0; 4]);
-                    // Without a fresh state the force loop cannot be closed: neutral sticks.
-                    let tau = match (fresh, self.force.as_mut()) {
-                        (true, Some(f)) => f.force(dt, v_d, psi_d, &self.state),
-                        _ => [0.0; 4],
-                    };
-                    command = tau;
-                    messages::manual_control(target.0, tau, scale)
-                }
-            };
-            if self.link.send(&msg) {
-                self.report.setpoints_sent += 1;
-            }
-        }
+        let command = self.send_command(action, nav.as_ref(), fresh, dt);
         self.report.last_action = Some(action);
-
-        if let Some(log) = self.log.as_mut() {
-            let line = LogLine {
-                t: now,
-                cycle: self.report.cycles,
-                action,
-                position: self.state.position.into(),
-                heading: self.state.heading,
-                fix_age_s: fix_s.map(|t| now - t),
-                nav,
-                planner_ms,
-                command,
-                obstacles: self.obstacles.obstacles.len(),
-                link: self.link.counters,
-                unreachable: self.report.unreachable,
-            };
-            serde_json::to_writer(&mut *log, &line).map_err(|e| DriverError::Log(e.into()))?;
-            log.write_all(b"\n").map_err(DriverError::Log)?;
-        }
+        self.write_log(now, action, nav.as_ref(), planner_ms, command)?;
         #[cfg(feature = "rerun")]
         if let Some(live) = self.live.as_mut() {
             live.cycle(
                 f64::from(self.state.vehicle_time_ms) / 1000.0,
                 &self.state.position,
                 self.state.heading,
-                nav,
+                nav.as_ref(),
                 &self.obstacles,
             );
         }
@@ -672,6 +671,88 @@ impl<N: Navigator> Driver<N> {
         Ok(())
     }
 
+    /// Sends this cycle's motion command (none when silent or in standby);
+    /// returns what the log shows as the command (`[vx, vy, vz, ψ]` or `τ`).
+    fn send_command(
+        &mut self,
+        action: Action,
+        nav: Option<&NavOutput>,
+        fresh: bool,
+        dt: f64,
+    ) -> [f64; 4] {
+        let (v_d, psi_d) = match (action, nav) {
+            (Action::Track, Some(n)) => (n.velocity_world, n.heading),
+            _ => ([0.0; 3], self.state.heading),
+        };
+        let mut command = [v_d[0], v_d[1], v_d[2], psi_d];
+        if matches!(action, Action::Silent | Action::Standby) {
+            return command;
+        }
+        let target = self.vehicle_target();
+        let msg = match self.cfg.link.command {
+            CommandMode::Velocity => {
+                messages::velocity_setpoint(target, self.state.vehicle_time_ms, v_d, psi_d)
+            }
+            CommandMode::ManualControl => {
+                let scale = self.cfg.link.manual_control_full_scale.unwrap_or([1.0; 4]);
+                // Without a fresh state the force loop cannot be closed: neutral sticks.
+                let tau = match (fresh, self.force.as_mut()) {
+                    (true, Some(f)) => f.force(dt, v_d, psi_d, &self.state),
+                    _ => [0.0; 4],
+                };
+                command = tau;
+                messages::manual_control(target.0, tau, scale)
+            }
+        };
+        if self.link.send(&msg) {
+            self.report.setpoints_sent += 1;
+        }
+        command
+    }
+
+    fn write_log(
+        &mut self,
+        now: f64,
+        action: Action,
+        nav: Option<&NavOutput>,
+        planner_ms: Option<f64>,
+        command: [f64; 4],
+    ) -> Result<(), DriverError> {
+        let events = std::mem::take(&mut self.events);
+        let Some(log) = self.log.as_mut() else {
+            return Ok(());
+        };
+        let v = self.engagement.vehicle();
+        let line = LogLine {
+            t: now,
+            cycle: self.report.cycles,
+            action,
+            vehicle: VehicleLog {
+                phase: self.engagement.phase(),
+                mode: v.map(|v| seaband_link::ardusub::mode_name(v.custom_mode)),
+                armed: v.map(|v| v.armed),
+            },
+            mission: self.report.mission,
+            position: self.state.position.into(),
+            heading: self.state.heading,
+            fix_age_s: self.state.fix_s().map(|t| now - t),
+            nav,
+            planner_ms,
+            command,
+            obstacles: self.obstacles.obstacles.len(),
+            link: self.link.counters,
+            unreachable: self.report.unreachable,
+            events,
+        };
+        serde_json::to_writer(&mut *log, &line).map_err(|e| DriverError::Log(e.into()))?;
+        log.write_all(b"\n").map_err(DriverError::Log)
+    }
+
+    /// The vehicle's mode and arm state as the last heartbeat showed them.
+    pub fn vehicle(&self) -> Option<VehicleStatus> {
+        self.engagement.vehicle()
+    }
+
     /// The one-line status printed on stdout.
     pub fn status_line(&self, now: f64) -> String {
         let r = &self.report;
@@ -680,12 +761,23 @@ impl<N: Navigator> Driver<N> {
             Some(Action::Track) => "TRACK".to_owned(),
             Some(Action::Hold(why)) => format!("HOLD({why:?})"),
             Some(Action::Silent) => "LINK LOST (no motion sent)".to_owned(),
+            Some(Action::Standby) => "STANDBY (no motion sent)".to_owned(),
             None => "-".to_owned(),
+        };
+        let vehicle = match self.engagement.vehicle() {
+            Some(v) => v.describe(),
+            None => "no heartbeat".to_owned(),
+        };
+        let mission = match r.mission {
+            MissionState::Flying => String::new(),
+            MissionState::EndLeg => format!(" END({:?})", self.cfg.mission.end_action),
+            MissionState::Done => " DONE".to_owned(),
         };
         let c = &self.link.counters;
         format!(
-            "t={now:7.1}s {action} wp {}/{}{} pos=[{:.2},{:.2},{:.2}] psi={:.2} obst={} \
-             planner med/max={}/{} ms link ok={} bad={} unknown={} wrong_addr={}",
+            "t={now:7.1}s {action} [{} {vehicle}] wp {}/{}{}{mission} pos=[{:.2},{:.2},{:.2}] psi={:.2} obst={} \
+             planner med/max={}/{} ms link ok={} bad={} unknown={} wrong_addr={} unsigned={} badsig={} replayed={}",
+            self.engagement.phase().label(),
             r.waypoints_reached,
             r.waypoints_total,
             if r.unreachable { " UNREACHABLE" } else { "" },
@@ -700,6 +792,9 @@ impl<N: Navigator> Driver<N> {
             c.malformed,
             c.unknown_peer,
             c.wrong_address,
+            c.unsigned,
+            c.bad_signature,
+            c.replayed + c.stale_stream,
         )
     }
 }

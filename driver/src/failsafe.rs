@@ -3,6 +3,7 @@
 //! | condition | action | why |
 //! |---|---|---|
 //! | no heartbeat from the vehicle for `failsafe.link_timeout_s` (or none yet) | [`Action::Silent`]: send no motion at all, report `link lost` | nobody is listening; ArduSub's own GCS/pilot-input failsafe takes over |
+| the vehicle's heartbeat does not show a mode the command works in, armed ([`crate::engage`]) | [`Action::Standby`]: send no motion | the driver is not (or no longer) in control: waiting for mode and arming, refused, or a pilot took over |
 //! | no vehicle fix (position and heading) for `failsafe.state_timeout_s` | [`Action::Hold`] (zero velocity) | the band and guidance would steer on a stale position |
 //! | the planner reports `Blocked` | [`Action::Hold`] | there is no free path; do not push into an obstacle |
 //! | the mission is complete (or there is none yet) | [`Action::Hold`] | nothing to do |
@@ -34,8 +35,11 @@ pub enum Action {
     Track,
     /// Command zero velocity at the current heading.
     Hold(HoldReason),
-    /// Send no motion commands (heartbeats only).
+    /// Send no motion commands (heartbeats only): the link is lost.
     Silent,
+    /// Send no motion commands: the vehicle is not in a mode the driver
+    /// commands in, or not armed.
+    Standby,
 }
 
 /// The inputs of one decision (times in s on the driver's clock).
@@ -45,6 +49,8 @@ pub struct FailsafeInputs {
     pub now_s: f64,
     /// When the last vehicle heartbeat arrived.
     pub last_heartbeat_s: Option<f64>,
+    /// The vehicle is in a mode the driver commands in, and armed.
+    pub engaged: bool,
     /// When the vehicle fix (older of position and heading) was last refreshed.
     pub last_fix_s: Option<f64>,
     /// The planner's status is `Blocked`.
@@ -67,6 +73,8 @@ pub fn decide(i: &FailsafeInputs, t: &FailsafeTimeouts) -> Action {
     let fresh = |last: Option<f64>, timeout: f64| last.is_some_and(|l| i.now_s - l <= timeout);
     if !fresh(i.last_heartbeat_s, t.link_s) {
         Action::Silent
+    } else if !i.engaged {
+        Action::Standby
     } else if !fresh(i.last_fix_s, t.state_s) {
         Action::Hold(HoldReason::StaleState)
     } else if i.planner_blocked {
@@ -136,6 +144,7 @@ mod tests {
         FailsafeInputs {
             now_s: now,
             last_heartbeat_s: Some(now - 0.1),
+            engaged: true,
             last_fix_s: Some(now - 0.1),
             planner_blocked: false,
             has_waypoints: true,
@@ -190,6 +199,19 @@ mod tests {
             ..ok(10.0)
         };
         assert_eq!(decide(&no_hb, &T), Action::Silent);
+        // Not engaged (wrong mode, disarmed): no motion, before any hold.
+        let standby = FailsafeInputs {
+            engaged: false,
+            last_fix_s: None,
+            planner_blocked: true,
+            ..ok(10.0)
+        };
+        assert_eq!(decide(&standby, &T), Action::Standby);
+        let lost_and_standby = FailsafeInputs {
+            last_heartbeat_s: None,
+            ..standby
+        };
+        assert_eq!(decide(&lost_and_standby, &T), Action::Silent);
     }
 
     #[test]

@@ -7,16 +7,23 @@
 //! `seaband-driver` binary:
 //!
 //! * [`config`] — the TOML config file (strict, validated);
-//! * [`link`] — the MAVLink/UDP endpoint with its peer filter and counters;
+//! * the MAVLink link itself is [`seaband_link`] (address, codec, signing,
+//!   peer filter with re-pinning);
+//! * [`engage`] — the mode and arming state machine: the driver commands only
+//!   while the vehicle is in a mode its command works in, armed;
+//! * [`streams`] — asking the vehicle for the messages the driver needs;
 //! * [`feeds`] — the positioning and obstacle JSON-lines UDP feeds;
 //! * [`state`] — the vehicle state from `LOCAL_POSITION_NED`/`ATTITUDE`/`ODOMETRY` or the feed;
-//! * [`mission`] — the MAVLink mission upload (`MISSION_ITEM_INT`);
+//! * [`mission`] — the MAVLink mission upload (`MISSION_ITEM_INT`, local and
+//!   global frames; [`geodetic`] for WGS-84 → local NED);
 //! * [`failsafe`] — the failsafe table, one pure decision per cycle;
 //! * [`navigator`] — the planning step behind a trait; [`band_nav`] the elastic band;
 //! * [`messages`] — the setpoints and commands sent to ArduSub;
-//! * [`driver`] — the loop.
+//! * [`driver`] — the loop, on the deadlines of [`schedule`]; [`inbound`] what
+//!   it does with each message.
 //!
 //! It never depends on Rapier (checked with `cargo tree -p seaband-driver`).
+//! Library errors are typed ([`RunError`]); only the binary uses `anyhow`.
 //!
 //! ```no_run
 //! use seaband_driver::{config::DriverConfig, run_from_config};
@@ -25,25 +32,47 @@
 //! println!("{summary:?}");
 //! ```
 
-pub mod address;
 pub mod band_nav;
 pub mod config;
 pub mod cycle_stats;
 pub mod driver;
+pub mod engage;
 pub mod failsafe;
 pub mod feeds;
 pub mod force;
-pub mod link;
+pub mod geodetic;
+pub mod inbound;
 #[cfg(feature = "rerun")]
 pub mod live;
 pub mod messages;
 pub mod mission;
 pub mod navigator;
+pub mod schedule;
 pub mod state;
+pub mod streams;
 pub mod world_obstacles;
 
 use config::{CommandMode, DriverConfig};
-use driver::{Driver, Outcome, Report};
+use driver::{Driver, DriverError, Outcome, Report};
+use engage::{Phase, VehicleStatus};
+use seaband_link::endpoint::LinkCounters;
+
+/// Why a run could not start or go on.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The vehicle description.
+    #[error("vehicle: {0}")]
+    Vehicle(#[from] seaband_vehicles::VehicleError),
+    /// Planner or guidance parameters.
+    #[error(transparent)]
+    Navigator(#[from] band_nav::NavConfigError),
+    /// The world file of the virtual obstacles.
+    #[error("obstacles.world: {0}")]
+    World(#[from] world_obstacles::WorldObstacleError),
+    /// Sockets, keys, the log.
+    #[error(transparent)]
+    Driver(#[from] DriverError),
+}
 
 /// What a run ended with.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,12 +81,30 @@ pub struct RunSummary {
     pub outcome: Outcome,
     /// The final report.
     pub report: Report,
+    /// Where the driver stood with the vehicle at the end.
+    pub phase: Phase,
+    /// The vehicle's last heartbeat (mode, armed), if the link was up.
+    pub vehicle: Option<VehicleStatus>,
     /// Planner cycle-time median (s).
     pub planner_median_s: Option<f64>,
     /// Planner cycle-time max (s).
     pub planner_max_s: Option<f64>,
     /// Link counters at the end.
-    pub link: link::LinkCounters,
+    pub link: LinkCounters,
+}
+
+/// Checks everything `cfg` names (the vehicle URDF, the planner parameters,
+/// the world file, the signing key, the geodetic origin) without opening
+/// sockets; returns the number of virtual obstacles.
+pub fn check_config(cfg: &DriverConfig) -> Result<usize, RunError> {
+    seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))?;
+    band_nav::BandNavigator::from_config(cfg)?;
+    driver::signing_config(cfg).map_err(DriverError::Key)?;
+    driver::origin_frame(cfg).map_err(DriverError::Origin)?;
+    Ok(match &cfg.obstacles.world {
+        Some(w) => world_obstacles::load(&cfg.resolve(w))?.len(),
+        None => 0,
+    })
 }
 
 /// Builds the real navigator (and force controller) from `cfg` and runs the driver
@@ -65,9 +112,8 @@ pub struct RunSummary {
 pub fn run_from_config(
     cfg: DriverConfig,
     stop: impl FnMut(&Driver<band_nav::BandNavigator>) -> bool,
-) -> anyhow::Result<RunSummary> {
-    let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))
-        .map_err(|e| anyhow::anyhow!("vehicle: {e}"))?;
+) -> Result<RunSummary, RunError> {
+    let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))?;
     let nav = band_nav::BandNavigator::from_config(&cfg)?;
     let force: Option<Box<dyn driver::ForceController>> = match cfg.link.command {
         CommandMode::ManualControl => Some(Box::new(force::GstaForce::new(&vehicle))),
@@ -85,6 +131,8 @@ pub fn run_from_config(
     Ok(RunSummary {
         outcome,
         report: d.report.clone(),
+        phase: d.engagement.phase(),
+        vehicle: d.vehicle(),
         planner_median_s: d.stats.median_s(),
         planner_max_s: d.stats.max_s(),
         link: d.link.counters,

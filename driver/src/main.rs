@@ -5,18 +5,19 @@
 //! seaband-driver validate CONFIG.toml   # check the config (and the vehicle, world) and exit
 //! ```
 //!
-//! Exit codes: 0 — mission complete (every waypoint reached); 1 — error
-//! (config, sockets); 2 — stopped by `--max-time-s` before the mission was
-//! complete; 3 — stopped so while the current waypoint was judged unreachable.
-//! SIGINT/SIGTERM end the process at once: heartbeats stop, and ArduSub's own
-//! GCS failsafe takes over.
+//! Exit codes: 0 — mission complete (every waypoint reached and the end action
+//! done, with `mission.exit_when_done`; or stopped by `--max-time-s` after
+//! that); 1 — error (config, sockets, key); 2 — stopped by `--max-time-s`
+//! before the mission was complete; 3 — stopped so while the current waypoint
+//! was judged unreachable. SIGINT/SIGTERM end the process at once: heartbeats
+//! stop, and ArduSub's own GCS failsafe takes over.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use seaband_driver::config::DriverConfig;
-use seaband_driver::driver::Outcome;
+use seaband_driver::driver::{MissionState, Outcome};
 
 #[derive(Parser)]
 #[command(
@@ -61,13 +62,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Validate { config } => {
             let cfg = DriverConfig::load(&config)?;
-            seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))
-                .map_err(|e| anyhow::anyhow!("vehicle: {e}"))?;
-            seaband_driver::band_nav::BandNavigator::from_config(&cfg)?;
-            let n = match &cfg.obstacles.world {
-                Some(w) => seaband_driver::world_obstacles::load(&cfg.resolve(w))?.len(),
-                None => 0,
-            };
+            let n = seaband_driver::check_config(&cfg)?;
             println!(
                 "{}: ok ({} waypoints, {n} virtual obstacles, link {})",
                 config.display(),
@@ -83,28 +78,45 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 max_time_s.is_some_and(|t| started.elapsed().as_secs_f64() >= t)
             })?;
             let r = &summary.report;
+            let l = &summary.link;
             let ms = |s: Option<f64>| s.map_or("-".into(), |s| format!("{:.3}", s * 1e3));
+            let vehicle = summary
+                .vehicle
+                .map_or("no heartbeat".to_owned(), |v| v.describe());
             println!(
-                "seaband-driver: {:?}: {}/{} waypoints, {} cycles; planner cycle time median {} ms, max {} ms; \
-                 stale-state holds {}, blocked holds {}, link losses {}; link: {} accepted, {} malformed, \
-                 {} unknown system/component, {} wrong address, {} unexpected",
+                "seaband-driver: {:?}: {}/{} waypoints, {} cycles; vehicle {} {vehicle}; \
+                 planner cycle time median {} ms, max {} ms; \
+                 stale-state holds {}, blocked holds {}, standby cycles {}, link losses {}; \
+                 link: {} accepted, {} malformed, {} unknown system/component, {} wrong address, \
+                 {} unexpected, {} ignored, {} re-pins; signing: {} unsigned, {} bad signature, \
+                 {} replayed, {} stale stream",
                 summary.outcome,
                 r.waypoints_reached,
                 r.waypoints_total,
                 r.cycles,
+                summary.phase.label(),
                 ms(summary.planner_median_s),
                 ms(summary.planner_max_s),
                 r.stale_holds,
                 r.blocked_holds,
+                r.standby_cycles,
                 r.link_losses,
-                summary.link.accepted,
-                summary.link.malformed,
-                summary.link.unknown_peer,
-                summary.link.wrong_address,
-                summary.link.unexpected,
+                l.accepted,
+                l.malformed,
+                l.unknown_peer,
+                l.wrong_address,
+                l.unexpected,
+                l.ignored,
+                l.repins,
+                l.unsigned,
+                l.bad_signature,
+                l.replayed,
+                l.stale_stream,
             );
+            let complete = r.mission == MissionState::Done;
             Ok(match summary.outcome {
                 Outcome::MissionComplete => ExitCode::SUCCESS,
+                Outcome::Stopped if complete => ExitCode::SUCCESS,
                 Outcome::Stopped if r.unreachable => ExitCode::from(3),
                 Outcome::Stopped => ExitCode::from(2),
             })

@@ -12,12 +12,16 @@
 //! * `COMMAND_LONG` `MAV_CMD_DO_SET_MODE` (176) with
 //!   `param1 = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED`, `param2 = custom_mode`, and
 //!   `MAV_CMD_COMPONENT_ARM_DISARM` (400) with `param1 = 1`.
+//! * `COMMAND_LONG` `MAV_CMD_SET_MESSAGE_INTERVAL` (511) with `param1` the
+//!   message id and `param2` the interval (µs), and `REQUEST_DATA_STREAM` (the
+//!   older stream-group request), see [`crate::streams`].
 //! * A GCS `HEARTBEAT`: `MAV_TYPE_GCS`, `MAV_AUTOPILOT_INVALID`.
 
 use mavlink::dialects::ardupilotmega::{
     COMMAND_LONG_DATA, HEARTBEAT_DATA, MANUAL_CONTROL_DATA, MISSION_ACK_DATA,
-    MISSION_REQUEST_INT_DATA, MavAutopilot, MavCmd, MavFrame, MavMessage, MavMissionResult,
-    MavModeFlag, MavState, MavType, PositionTargetTypemask, SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MISSION_REQUEST_INT_DATA, MavAutopilot, MavCmd, MavDataStream, MavFrame, MavMessage,
+    MavMissionResult, MavModeFlag, MavState, MavType, PositionTargetTypemask,
+    REQUEST_DATA_STREAM_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use crate::mission::MissionError;
@@ -105,6 +109,29 @@ pub fn set_mode(target: (u8, u8), custom_mode: u32) -> MavMessage {
     })
 }
 
+/// `MAV_CMD_SET_MESSAGE_INTERVAL`: send message `message_id` every `interval_us` µs.
+pub fn set_message_interval(target: (u8, u8), message_id: u32, interval_us: f32) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        target_system: target.0,
+        target_component: target.1,
+        command: MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        param1: message_id as f32,
+        param2: interval_us,
+        ..Default::default()
+    })
+}
+
+/// `REQUEST_DATA_STREAM`: start stream group `group` at `rate_hz`.
+pub fn request_data_stream(target: (u8, u8), group: MavDataStream, rate_hz: u16) -> MavMessage {
+    MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        target_system: target.0,
+        target_component: target.1,
+        req_stream_id: group as u8,
+        req_message_rate: rate_hz,
+        start_stop: 1,
+    })
+}
+
 /// `MAV_CMD_COMPONENT_ARM_DISARM` (arm).
 pub fn arm(target: (u8, u8)) -> MavMessage {
     MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
@@ -131,7 +158,9 @@ pub fn mission_ack(target: (u8, u8), error: Option<MissionError>) -> MavMessage 
         None => MavMissionResult::MAV_MISSION_ACCEPTED,
         Some(MissionError::UnsupportedFrame) => MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
         Some(MissionError::Unsupported) => MavMissionResult::MAV_MISSION_UNSUPPORTED,
-        Some(MissionError::InvalidCoordinate) => MavMissionResult::MAV_MISSION_INVALID_PARAM7,
+        Some(MissionError::InvalidX) => MavMissionResult::MAV_MISSION_INVALID_PARAM5_X,
+        Some(MissionError::InvalidY) => MavMissionResult::MAV_MISSION_INVALID_PARAM6_Y,
+        Some(MissionError::InvalidZ) => MavMissionResult::MAV_MISSION_INVALID_PARAM7,
         Some(MissionError::NoSpace) => MavMissionResult::MAV_MISSION_NO_SPACE,
         Some(MissionError::TimedOut) => MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
     };

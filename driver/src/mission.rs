@@ -10,13 +10,37 @@
 //! peer → MISSION_ITEM_INT(n-1)       driver → MISSION_ACK(ACCEPTED) and uses the waypoints
 //! ```
 //!
-//! Items must be `MAV_CMD_NAV_WAYPOINT` in `MAV_FRAME_LOCAL_NED` (x, y in
-//! metres × 10⁴ as `MISSION_ITEM_INT` encodes local frames; z in metres,
-//! positive down). Anything else ends the upload with a `MISSION_ACK` error
-//! and leaves the current mission unchanged. A request is repeated after
-//! [`RETRY_S`] without an answer, at most [`MAX_RETRIES`] times.
+//! Items must be `MAV_CMD_NAV_WAYPOINT`, in one of these frames:
+//!
+//! | frame | x, y | z | waypoint (local NED) |
+//! |---|---|---|---|
+//! | `MAV_FRAME_LOCAL_NED` (1) | north, east in m × 10⁴ | m, down | as given |
+//! | `MAV_FRAME_GLOBAL` (0), `MAV_FRAME_GLOBAL_INT` (5) | lat, lon in degree × 10⁷ | altitude above MSL (m, up) | [`LocalFrame::to_local`] with depth `alt₀ − z` |
+//! | `MAV_FRAME_GLOBAL_RELATIVE_ALT` (3), `MAV_FRAME_GLOBAL_RELATIVE_ALT_INT` (6) | lat, lon in degree × 10⁷ | altitude above the origin (m, up) | depth `−z` |
+//!
+//! QGroundControl plans in the relative-altitude frame; global frames need a
+//! geodetic origin (`mission.origin`, see [`crate::geodetic`]). Anything else
+//! ends the upload with the `MISSION_ACK` result that names the problem and
+//! leaves the current mission unchanged:
+//!
+//! | problem | `MAV_MISSION_RESULT` |
+//! |---|---|
+//! | `MISSION_COUNT` of 0 or more than [`MAX_ITEMS`] | `NO_SPACE` |
+//! | a fence or rally upload (`mission_type` ≠ 0) | `UNSUPPORTED` |
+//! | a command other than `NAV_WAYPOINT` | `UNSUPPORTED` |
+//! | another frame, or a global frame without an origin | `UNSUPPORTED_FRAME` |
+//! | latitude (x) outside ±90°, or north not finite | `INVALID_PARAM5_X` |
+//! | longitude (y) outside ±180° | `INVALID_PARAM6_Y` |
+//! | a depth that is negative (above the surface) or not finite | `INVALID_PARAM7` |
+//! | the uploader stopped answering | `OPERATION_CANCELLED` |
+//!
+//! A request is repeated after [`RETRY_S`] without an answer, at most
+//! [`MAX_RETRIES`] times. An ArduPilot-style "home" item 0 is a waypoint like
+//! any other here: leave it out of the upload.
 
 use nalgebra::Vector3;
+
+use crate::geodetic::{GeodeticError, LocalFrame};
 
 /// Seconds before a `MISSION_REQUEST_INT` is repeated.
 pub const RETRY_S: f64 = 1.5;
@@ -27,6 +51,14 @@ pub const MAX_ITEMS: u16 = 1000;
 
 /// `MAV_FRAME_LOCAL_NED`.
 pub const FRAME_LOCAL_NED: u8 = 1;
+/// `MAV_FRAME_GLOBAL` (lat/lon, altitude above MSL).
+pub const FRAME_GLOBAL: u8 = 0;
+/// `MAV_FRAME_GLOBAL_RELATIVE_ALT` (lat/lon, altitude above home).
+pub const FRAME_GLOBAL_RELATIVE_ALT: u8 = 3;
+/// `MAV_FRAME_GLOBAL_INT` (lat/lon × 10⁷, altitude above MSL).
+pub const FRAME_GLOBAL_INT: u8 = 5;
+/// `MAV_FRAME_GLOBAL_RELATIVE_ALT_INT` (lat/lon × 10⁷, altitude above home).
+pub const FRAME_GLOBAL_RELATIVE_ALT_INT: u8 = 6;
 /// `MAV_CMD_NAV_WAYPOINT`.
 pub const CMD_NAV_WAYPOINT: u16 = 16;
 
@@ -39,11 +71,11 @@ pub struct ItemIn {
     pub frame: u8,
     /// `command` (`MAV_CMD`).
     pub command: u16,
-    /// `x` (local frames: m × 10⁴).
+    /// `x` (local frames: m × 10⁴; global frames: latitude, degree × 10⁷).
     pub x: i32,
-    /// `y` (local frames: m × 10⁴).
+    /// `y` (local frames: m × 10⁴; global frames: longitude, degree × 10⁷).
     pub y: i32,
-    /// `z` (m).
+    /// `z` (m; down in local frames, up in global ones).
     pub z: f32,
 }
 
@@ -52,10 +84,14 @@ pub struct ItemIn {
 pub enum MissionError {
     /// `MAV_MISSION_UNSUPPORTED_FRAME`.
     UnsupportedFrame,
-    /// `MAV_MISSION_UNSUPPORTED`: not a `NAV_WAYPOINT`.
+    /// `MAV_MISSION_UNSUPPORTED`: not a `NAV_WAYPOINT`, or not a mission upload.
     Unsupported,
-    /// `MAV_MISSION_INVALID_PARAM5_X` etc.: not finite or above the surface.
-    InvalidCoordinate,
+    /// `MAV_MISSION_INVALID_PARAM5_X`: latitude out of range.
+    InvalidX,
+    /// `MAV_MISSION_INVALID_PARAM6_Y`: longitude out of range.
+    InvalidY,
+    /// `MAV_MISSION_INVALID_PARAM7`: depth negative (above the surface) or not finite.
+    InvalidZ,
     /// `MAV_MISSION_NO_SPACE`: more than [`MAX_ITEMS`] or zero items.
     NoSpace,
     /// The peer stopped answering.
@@ -87,9 +123,57 @@ struct Upload {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct MissionReceiver {
     upload: Option<Upload>,
+    origin: Option<LocalFrame>,
+}
+
+/// An item's waypoint in the local NED frame (m), or why it cannot be flown.
+pub fn waypoint(item: &ItemIn, origin: Option<&LocalFrame>) -> Result<Vector3<f64>, MissionError> {
+    if item.command != CMD_NAV_WAYPOINT {
+        return Err(MissionError::Unsupported);
+    }
+    let z = f64::from(item.z);
+    let depth = match item.frame {
+        FRAME_LOCAL_NED => z,
+        FRAME_GLOBAL | FRAME_GLOBAL_INT => {
+            origin.map_or(f64::NAN, LocalFrame::surface_alt_m) - z
+        }
+        FRAME_GLOBAL_RELATIVE_ALT | FRAME_GLOBAL_RELATIVE_ALT_INT => -z,
+        _ => return Err(MissionError::UnsupportedFrame),
+    };
+    if item.frame == FRAME_LOCAL_NED {
+        if !depth.is_finite() || depth < 0.0 {
+            return Err(MissionError::InvalidZ);
+        }
+        return Ok(Vector3::new(
+            f64::from(item.x) * 1e-4,
+            f64::from(item.y) * 1e-4,
+            depth,
+        ));
+    }
+    let Some(origin) = origin else {
+        return Err(MissionError::UnsupportedFrame);
+    };
+    if !depth.is_finite() || depth < 0.0 {
+        return Err(MissionError::InvalidZ);
+    }
+    let (lat, lon) = (f64::from(item.x) * 1e-7, f64::from(item.y) * 1e-7);
+    origin.to_local(lat, lon, depth).map_err(|e| match e {
+        GeodeticError::Latitude(_) => MissionError::InvalidX,
+        GeodeticError::Longitude(_) => MissionError::InvalidY,
+        GeodeticError::Height(_) => MissionError::InvalidZ,
+    })
 }
 
 impl MissionReceiver {
+    /// A receiver that converts global-frame items with `origin` (`None`:
+    /// they are refused).
+    pub fn new(origin: Option<LocalFrame>) -> Self {
+        Self {
+            upload: None,
+            origin,
+        }
+    }
+
     /// An upload is in progress.
     pub fn busy(&self) -> bool {
         self.upload.is_some()
@@ -121,24 +205,14 @@ impl MissionReceiver {
             up.last_request_s = now_s;
             return MissionReply::Request(expected);
         }
-        let error = if item.frame != FRAME_LOCAL_NED {
-            Some(MissionError::UnsupportedFrame)
-        } else if item.command != CMD_NAV_WAYPOINT {
-            Some(MissionError::Unsupported)
-        } else if !item.z.is_finite() || item.z < 0.0 {
-            Some(MissionError::InvalidCoordinate)
-        } else {
-            None
+        let w = match waypoint(&item, self.origin.as_ref()) {
+            Ok(w) => w,
+            Err(e) => {
+                self.upload = None;
+                return MissionReply::Rejected(e);
+            }
         };
-        if let Some(e) = error {
-            self.upload = None;
-            return MissionReply::Rejected(e);
-        }
-        up.items.push(Vector3::new(
-            f64::from(item.x) * 1e-4,
-            f64::from(item.y) * 1e-4,
-            f64::from(item.z),
-        ));
+        up.items.push(w);
         up.last_request_s = now_s;
         up.retries = 0;
         if up.items.len() == usize::from(up.count) {
@@ -215,8 +289,9 @@ mod tests {
             MissionReply::Rejected(MissionError::NoSpace)
         );
         m.on_count(0.0, 1);
+        // A global frame without an origin.
         let global = ItemIn {
-            frame: 6,
+            frame: FRAME_GLOBAL_RELATIVE_ALT_INT,
             ..wp(0, 1.0, 1.0, 1.0)
         };
         assert_eq!(
@@ -224,9 +299,18 @@ mod tests {
             MissionReply::Rejected(MissionError::UnsupportedFrame)
         );
         m.on_count(0.0, 1);
+        let body = ItemIn {
+            frame: 8, // MAV_FRAME_BODY_NED
+            ..wp(0, 1.0, 1.0, 1.0)
+        };
+        assert_eq!(
+            m.on_item(0.1, body),
+            MissionReply::Rejected(MissionError::UnsupportedFrame)
+        );
+        m.on_count(0.0, 1);
         assert_eq!(
             m.on_item(0.1, wp(0, 1.0, 1.0, -2.0)),
-            MissionReply::Rejected(MissionError::InvalidCoordinate)
+            MissionReply::Rejected(MissionError::InvalidZ)
         );
         m.on_count(0.0, 1);
         let takeoff = ItemIn {
@@ -237,6 +321,47 @@ mod tests {
             m.on_item(0.1, takeoff),
             MissionReply::Rejected(MissionError::Unsupported)
         );
+    }
+
+    #[test]
+    fn global_frames_with_an_origin() {
+        let origin = LocalFrame::new(63.44, 10.40, 0.0).unwrap();
+        let mut m = MissionReceiver::new(Some(origin));
+        let at = |frame: u8, dlat: i32, dlon: i32, z: f32| ItemIn {
+            seq: 0,
+            frame,
+            command: CMD_NAV_WAYPOINT,
+            x: 634_400_000 + dlat,
+            y: 104_000_000 + dlon,
+            z,
+        };
+        // Relative altitude −3 m (QGroundControl's frame): 3 m deep.
+        let expect = origin.to_local(63.4401, 10.4002, 3.0).unwrap();
+        for frame in [FRAME_GLOBAL_RELATIVE_ALT_INT, FRAME_GLOBAL_RELATIVE_ALT] {
+            m.on_count(0.0, 1);
+            let MissionReply::Accepted(w) = m.on_item(0.1, at(frame, 1_000, 2_000, -3.0)) else {
+                panic!()
+            };
+            assert!((w[0] - expect).norm() < 1e-9, "{} vs {expect}", w[0]);
+            assert!(w[0].x > 11.0 && w[0].x < 11.2 && w[0].y > 9.9 && w[0].y < 10.0);
+        }
+        // Above MSL with the surface at 0: −3 m is 3 m deep.
+        m.on_count(0.0, 1);
+        let MissionReply::Accepted(w) = m.on_item(0.1, at(FRAME_GLOBAL_INT, 1_000, 2_000, -3.0))
+        else {
+            panic!()
+        };
+        assert!((w[0] - expect).norm() < 1e-9);
+        // Refusals with the right result.
+        for (item, e) in [
+            (at(FRAME_GLOBAL_INT, 0, 0, 2.0), MissionError::InvalidZ),
+            (at(FRAME_GLOBAL_INT, 300_000_000, 0, -1.0), MissionError::InvalidX),
+            (at(FRAME_GLOBAL_INT, 0, 1_800_000_000, -1.0), MissionError::InvalidY),
+            (at(10, 0, 0, -1.0), MissionError::UnsupportedFrame), // GLOBAL_TERRAIN_ALT
+        ] {
+            m.on_count(0.0, 1);
+            assert_eq!(m.on_item(0.1, item), MissionReply::Rejected(e), "{item:?}");
+        }
     }
 
     #[test]

@@ -330,6 +330,8 @@ fn a_waypoint_without_progress_is_reported_unreachable_not_reached() {
 fn manual_control_mode_sends_sticks_and_neutral_when_the_state_is_stale() {
     let dir = temp_dir("manual");
     let mut v = FakeVehicle::new([8.0, 13.0, 3.0], std::f64::consts::FRAC_PI_2);
+    // MANUAL_CONTROL moves ArduSub only in the pilot-input modes.
+    v.mode = MANUAL;
     let cfg = config(v.addr(), "[[8.0, 22.0, 3.0]]", "[failsafe]\nstate_timeout_s = 0.2\n").replace(
         "[link]",
         "[link]\ncommand = \"manual_control\"\nmanual_control_full_scale = [100.0, 100.0, 100.0, 30.0]",

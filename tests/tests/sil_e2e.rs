@@ -95,9 +95,13 @@ preset = "field"
 [mission]
 waypoints = [[8.0, 15.0, 3.0], [8.0, 22.0, 3.0], [2.0, 20.0, 3.0], [4.0, 12.0, 3.0]]
 acceptance_radius_m = 1.0
+exit_when_done = true
 
 [link]
 address = "udpout:127.0.0.1:{port}"
+# The simulator's SIL vehicle accepts its GCS as 255/190 (sim/src/sil.rs, SilConfig).
+system_id = 255
+component_id = 190
 {link_extra}
 
 [obstacles]

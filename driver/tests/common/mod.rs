@@ -9,18 +9,51 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use mavlink::dialects::ardupilotmega::{
-    ATTITUDE_DATA, HEARTBEAT_DATA, LOCAL_POSITION_NED_DATA, MavAutopilot, MavMessage, MavModeFlag,
-    MavState, MavType,
+    ATTITUDE_DATA, COMMAND_ACK_DATA, HEARTBEAT_DATA, LOCAL_POSITION_NED_DATA, MavAutopilot, MavCmd,
+    MavMessage, MavModeFlag, MavResult, MavState, MavType,
 };
 use mavlink::{MavHeader, MavlinkReader};
 
-/// A fake vehicle: system 1, component 1, in GUIDED and armed.
+/// The driver's default identity (system 255 = ArduSub's MAV_GCS_SYSID default,
+/// component 196 = MAV_COMP_ID_OBSTACLE_AVOIDANCE).
+pub const DRIVER_ID: (u8, u8) = (255, 196);
+
+/// ArduSub custom modes used in the tests.
+pub const GUIDED: u32 = 4;
+pub const MANUAL: u32 = 19;
+pub const STABILIZE: u32 = 0;
+
+/// How the fake vehicle answers a kind of command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Answer {
+    /// Do it and acknowledge ACCEPTED.
+    Accept,
+    /// Acknowledge with this result and do nothing.
+    Refuse(MavResult),
+    /// Neither answer nor act.
+    Ignore,
+}
+
+/// A fake ArduSub vehicle: system 1, component 1, by default in GUIDED and
+/// armed, accepting every command.
 pub struct FakeVehicle {
     pub socket: UdpSocket,
     pub driver: Option<SocketAddr>,
     pub position: [f64; 3],
     pub heading: f64,
     pub time_ms: u32,
+    /// HEARTBEAT custom_mode.
+    pub mode: u32,
+    /// HEARTBEAT armed flag.
+    pub armed: bool,
+    /// Answers to MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_SET_MESSAGE_INTERVAL.
+    pub on_mode: Answer,
+    pub on_arm: Answer,
+    pub on_interval: Answer,
+    /// The driver's ids (asserted on every frame).
+    pub expect_id: (u8, u8),
+    /// Every COMMAND_LONG and REQUEST_DATA_STREAM received, in order.
+    pub commands: Vec<MavMessage>,
     seq: u8,
 }
 
@@ -44,6 +77,13 @@ impl FakeVehicle {
             position,
             heading,
             time_ms: 0,
+            mode: GUIDED,
+            armed: true,
+            on_mode: Answer::Accept,
+            on_arm: Answer::Accept,
+            on_interval: Answer::Accept,
+            expect_id: DRIVER_ID,
+            commands: Vec::new(),
             seq: 0,
         }
     }
@@ -62,17 +102,54 @@ impl FakeVehicle {
         self.socket.send_to(&bytes, to).unwrap();
     }
 
-    pub fn heartbeat(&mut self) {
-        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-            custom_mode: 4,
+    pub fn heartbeat_message(&self) -> MavMessage {
+        let mut base_mode = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED;
+        if self.armed {
+            base_mode |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
+        }
+        MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: self.mode,
             mavtype: MavType::MAV_TYPE_SUBMARINE,
             autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
-            base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-                | MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED,
+            base_mode,
             system_status: MavState::MAV_STATE_ACTIVE,
             mavlink_version: 3,
-        });
+        })
+    }
+
+    pub fn heartbeat(&mut self) {
+        let hb = self.heartbeat_message();
         self.send_as(1, 1, &[hb]);
+    }
+
+    /// Answers a command as the policy says (an ArduSub stand-in).
+    fn answer(&mut self, m: &MavMessage) {
+        let MavMessage::COMMAND_LONG(c) = m else {
+            return;
+        };
+        let policy = match c.command {
+            MavCmd::MAV_CMD_DO_SET_MODE => self.on_mode,
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => self.on_arm,
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => self.on_interval,
+            _ => Answer::Refuse(MavResult::MAV_RESULT_UNSUPPORTED),
+        };
+        let result = match policy {
+            Answer::Ignore => return,
+            Answer::Refuse(r) => r,
+            Answer::Accept => {
+                match c.command {
+                    MavCmd::MAV_CMD_DO_SET_MODE => self.mode = c.param2 as u32,
+                    MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => self.armed = c.param1 > 0.5,
+                    _ => {}
+                }
+                MavResult::MAV_RESULT_ACCEPTED
+            }
+        };
+        let ack = MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+            command: c.command,
+            result,
+        });
+        self.send_as(1, 1, &[ack]);
     }
 
     pub fn state_messages(&self, position: [f64; 3]) -> [MavMessage; 2] {
@@ -110,7 +187,18 @@ impl FakeVehicle {
         let mut r = MavlinkReader::new(&buf[..n]);
         let mut out = Vec::new();
         while let Ok((h, m)) = r.read_any_message::<MavMessage>() {
-            assert_eq!((h.system_id, h.component_id), (255, 190), "driver ids");
+            assert_eq!(
+                (h.system_id, h.component_id),
+                (u32::from(self.expect_id.0), self.expect_id.1),
+                "driver ids"
+            );
+            if matches!(
+                m,
+                MavMessage::COMMAND_LONG(_) | MavMessage::REQUEST_DATA_STREAM(_)
+            ) {
+                self.commands.push(m.clone());
+                self.answer(&m);
+            }
             out.push(m);
         }
         out
@@ -190,6 +278,7 @@ urdf = "{}"
 
 [mission]
 waypoints = {waypoints}
+exit_when_done = true
 
 [link]
 address = "udpout:{vehicle}"
@@ -230,4 +319,74 @@ pub fn cycle_log(dir: &Path) -> Vec<serde_json::Value> {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
+}
+
+/// A MAVLink 2 frame with an arbitrary payload (for extension fields the
+/// dialect is built without): header, payload, CRC with the message's CRC_EXTRA.
+pub fn frame_with_payload(sys: u8, comp: u8, id: u32, payload: &[u8]) -> Vec<u8> {
+    use mavlink::Message;
+    let mut f = vec![0xfd, payload.len() as u8, 0, 0, 0, sys, comp];
+    f.extend(&id.to_le_bytes()[..3]);
+    f.extend(payload);
+    let crc = mavlink::calculate_crc(&f[1..], MavMessage::extra_crc(id));
+    f.extend(crc.to_le_bytes());
+    f
+}
+
+/// Runs the fake vehicle for `duration`: heartbeats every 0.25 s if `heartbeats`,
+/// state every 50 ms if `state`; returns every message received, with the time
+/// since the start of this phase.
+pub fn run_vehicle(
+    v: &mut FakeVehicle,
+    duration: Duration,
+    heartbeats: bool,
+    state: bool,
+) -> Vec<(f64, MavMessage)> {
+    let start = Instant::now();
+    let mut next_hb = start;
+    let mut next_state = start;
+    let mut out = Vec::new();
+    while start.elapsed() < duration {
+        let now = Instant::now();
+        if heartbeats && now >= next_hb {
+            v.heartbeat();
+            next_hb += Duration::from_millis(250);
+        }
+        if state && now >= next_state {
+            v.time_ms += 50;
+            v.publish_state();
+            next_state += Duration::from_millis(50);
+        }
+        let until = next_hb.min(next_state).min(start + duration);
+        for m in v.recv(until.saturating_duration_since(Instant::now())) {
+            out.push((start.elapsed().as_secs_f64(), m));
+        }
+    }
+    out
+}
+
+/// The setpoints among `msgs`.
+pub fn setpoints(msgs: &[(f64, MavMessage)]) -> Vec<(f64, Setpoint)> {
+    msgs.iter()
+        .filter_map(|(t, m)| setpoint(m).map(|s| (*t, s)))
+        .collect()
+}
+
+/// The number printed before `what` in the driver's final summary line.
+pub fn summary_count(out: &str, what: &str) -> u64 {
+    let line = out
+        .lines()
+        .rev()
+        .find(|l| l.contains(" cycles;"))
+        .unwrap_or_else(|| panic!("no summary line in: {out}"));
+    let i = line
+        .find(what)
+        .unwrap_or_else(|| panic!("`{what}` not in: {line}"));
+    line[..i]
+        .trim_end()
+        .rsplit(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap_or_else(|_| panic!("no number before `{what}` in: {line}"))
 }

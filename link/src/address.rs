@@ -1,9 +1,11 @@
-//! MAVLink link addresses in the usual `udpin:` / `udpout:` notation.
+//! MAVLink link addresses in the usual `udpin:` / `udpout:` notation (as
+//! MAVProxy and pymavlink write them).
 //!
 //! * `udpin:HOST:PORT` — bind `HOST:PORT` and wait; the peer's address is
-//!   learnt from its first accepted packet.
-//! * `udpout:HOST:PORT` — bind an ephemeral local port and send to `HOST:PORT`;
-//!   only packets from exactly that address are accepted.
+//!   learnt from its first accepted packet (and pinned, see
+//!   [`crate::endpoint`]).
+//! * `udpout:HOST:PORT` (or `udp:HOST:PORT`) — bind an ephemeral local port and
+//!   send to `HOST:PORT`; only packets from exactly that address are accepted.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 
@@ -14,6 +16,15 @@ pub enum LinkAddress {
     UdpIn(SocketAddr),
     /// Send to this address from an ephemeral port.
     UdpOut(SocketAddr),
+}
+
+impl std::fmt::Display for LinkAddress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::UdpIn(a) => write!(f, "udpin:{a}"),
+            Self::UdpOut(a) => write!(f, "udpout:{a}"),
+        }
+    }
 }
 
 /// Errors of [`parse_link_address`].
@@ -27,21 +38,24 @@ pub enum AddressError {
     Socket(String),
 }
 
-/// Parses `udpin:HOST:PORT` or `udpout:HOST:PORT`.
+/// Parses `udpin:HOST:PORT` or `udpout:HOST:PORT` (`udp:` is `udpout:`).
 pub fn parse_link_address(text: &str) -> Result<LinkAddress, AddressError> {
     let (scheme, rest) = text
         .split_once(':')
         .ok_or_else(|| AddressError::Scheme(text.to_owned()))?;
+    if !matches!(scheme, "udpin" | "udpout" | "udp") {
+        return Err(AddressError::Scheme(text.to_owned()));
+    }
     let addr = rest
         .to_socket_addrs()
         .ok()
         .and_then(|mut a| a.next())
         .ok_or_else(|| AddressError::Socket(text.to_owned()))?;
-    match scheme {
-        "udpin" => Ok(LinkAddress::UdpIn(addr)),
-        "udpout" | "udp" => Ok(LinkAddress::UdpOut(addr)),
-        _ => Err(AddressError::Scheme(text.to_owned())),
-    }
+    Ok(if scheme == "udpin" {
+        LinkAddress::UdpIn(addr)
+    } else {
+        LinkAddress::UdpOut(addr)
+    })
 }
 
 #[cfg(test)]
@@ -57,6 +71,16 @@ mod tests {
         assert_eq!(
             parse_link_address("udpout:10.0.0.2:14551"),
             Ok(LinkAddress::UdpOut("10.0.0.2:14551".parse().unwrap()))
+        );
+        assert_eq!(
+            parse_link_address("udp:10.0.0.2:14551"),
+            Ok(LinkAddress::UdpOut("10.0.0.2:14551".parse().unwrap()))
+        );
+        assert_eq!(
+            parse_link_address("udpin:127.0.0.1:14550")
+                .unwrap()
+                .to_string(),
+            "udpin:127.0.0.1:14550"
         );
         assert!(matches!(
             parse_link_address("tcp:1.2.3.4:5"),
