@@ -51,6 +51,9 @@ use crate::schedule::Deadline;
 use crate::state::VehicleState;
 use crate::streams::{self, StreamRequest, StreamRequester};
 
+/// How long before a deadline the loop stops blocking on the socket (s).
+const WAKE_SLACK_S: f64 = 0.005;
+
 /// Turns a desired velocity and heading into a body force (for `MANUAL_CONTROL`).
 pub trait ForceController {
     /// `τ = [X, Y, Z, N]` (N, N·m, body FRD) tracking `v_d_world` (m/s, NED) and
@@ -410,16 +413,30 @@ impl<N: Navigator> Driver<N> {
                 }
                 continue;
             }
-            // Wait for MAVLink input until the next deadline; poll the feeds often.
+            // Wait for MAVLink input until the next deadline; poll the feeds
+            // often. A socket read timeout wakes up late by up to a kernel tick
+            // (4 ms at 250 Hz), so it is used only until `WAKE_SLACK_S` before
+            // the deadline; the rest is polled with short sleeps.
             let deadline = self
                 .cycle_deadline
                 .next_s()
                 .min(self.heartbeat_deadline.next_s());
-            let mut wait = (deadline - self.now_s()).max(0.0);
-            if self.positioning.is_some() || self.obstacle_feed.is_some() {
-                wait = wait.min(0.005);
-            }
-            match self.link.recv(Some(Duration::from_secs_f64(wait.min(0.1)))) {
+            let left = deadline - self.now_s();
+            let feeds = self.positioning.is_some() || self.obstacle_feed.is_some();
+            let received = if left > WAKE_SLACK_S {
+                let mut wait = (left - WAKE_SLACK_S).min(0.1);
+                if feeds {
+                    wait = wait.min(WAKE_SLACK_S);
+                }
+                self.link.recv(Some(Duration::from_secs_f64(wait)))
+            } else {
+                let r = self.link.recv(None);
+                if matches!(r, Ok(None)) {
+                    std::thread::sleep(Duration::from_secs_f64(left.clamp(0.0, 0.001)));
+                }
+                r
+            };
+            match received {
                 Ok(Some(frames)) => {
                     for f in frames {
                         self.handle(f);

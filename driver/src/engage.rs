@@ -118,7 +118,7 @@ pub enum Request {
 }
 
 /// Something worth telling the operator (printed and logged by the driver).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Event {
     /// The first heartbeat after none.
     LinkUp(VehicleStatus),
@@ -269,7 +269,8 @@ impl Engagement {
         }
         let ok = self.in_control_mode(&status) && status.armed;
         let next = match (self.phase, ok) {
-            (Phase::Engaged, true) => Phase::Engaged,
+            // Once someone else took control, the driver never takes it back.
+            (Phase::Overridden, _) => Phase::Overridden,
             (_, true) => Phase::Engaged,
             (Phase::Engaged, false) => Phase::Overridden,
             (Phase::WaitLink, false) if self.was_engaged => Phase::Overridden,

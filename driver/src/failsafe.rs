@@ -3,7 +3,7 @@
 //! | condition | action | why |
 //! |---|---|---|
 //! | no heartbeat from the vehicle for `failsafe.link_timeout_s` (or none yet) | [`Action::Silent`]: send no motion at all, report `link lost` | nobody is listening; ArduSub's own GCS/pilot-input failsafe takes over |
-| the vehicle's heartbeat does not show a mode the command works in, armed ([`crate::engage`]) | [`Action::Standby`]: send no motion | the driver is not (or no longer) in control: waiting for mode and arming, refused, or a pilot took over |
+//! | the vehicle's heartbeat does not show a mode the command works in, armed ([`crate::engage`]) | [`Action::Standby`]: send no motion | the driver is not (or no longer) in control: waiting for mode and arming, refused, or a pilot took over |
 //! | no vehicle fix (position and heading) for `failsafe.state_timeout_s` | [`Action::Hold`] (zero velocity) | the band and guidance would steer on a stale position |
 //! | the planner reports `Blocked` | [`Action::Hold`] | there is no free path; do not push into an obstacle |
 //! | the mission is complete (or there is none yet) | [`Action::Hold`] | nothing to do |

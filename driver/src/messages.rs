@@ -17,6 +17,7 @@
 //!   older stream-group request), see [`crate::streams`].
 //! * A GCS `HEARTBEAT`: `MAV_TYPE_GCS`, `MAV_AUTOPILOT_INVALID`.
 
+#[allow(deprecated)]
 use mavlink::dialects::ardupilotmega::{
     COMMAND_LONG_DATA, HEARTBEAT_DATA, MANUAL_CONTROL_DATA, MISSION_ACK_DATA,
     MISSION_REQUEST_INT_DATA, MavAutopilot, MavCmd, MavDataStream, MavFrame, MavMessage,
@@ -121,12 +122,14 @@ pub fn set_message_interval(target: (u8, u8), message_id: u32, interval_us: f32)
     })
 }
 
-/// `REQUEST_DATA_STREAM`: start stream group `group` at `rate_hz`.
+/// `REQUEST_DATA_STREAM`: start stream group `group` at `rate_hz` (superseded
+/// in MAVLink, kept for old firmware, see [`crate::streams`]).
+#[allow(deprecated)]
 pub fn request_data_stream(target: (u8, u8), group: MavDataStream, rate_hz: u16) -> MavMessage {
     MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
         target_system: target.0,
         target_component: target.1,
-        req_stream_id: group as u8,
+        req_stream_id: group,
         req_message_rate: rate_hz,
         start_stop: 1,
     })

@@ -17,13 +17,18 @@
 //!
 //! One request is outstanding at a time because `COMMAND_ACK` does not say
 //! which message an acknowledgement is for.
+//!
+//! `REQUEST_DATA_STREAM` and `MAV_DATA_STREAM` are superseded in MAVLink since
+//! 2015, and used here on purpose, for the firmware that predates the
+//! replacement (hence the `allow(deprecated)`).
+#![allow(deprecated)]
 
 use mavlink::dialects::ardupilotmega::{MavDataStream, MavResult};
 
 use crate::engage::result_name;
 
 /// A message the driver wants streamed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wanted {
     /// MAVLink message id.
     pub message_id: u32,

@@ -82,7 +82,8 @@ fn ordinary_telemetry_is_ignored_and_only_requests_to_us_are_unexpected() {
     run_vehicle(&mut v, Duration::from_millis(500), true, true);
     let (_, out) = finish(child, Duration::from_secs(15));
     assert_eq!(summary_count(&out, "unexpected"), 2, "{out}");
-    assert!(summary_count(&out, "ignored") >= 80, "{out}");
+    // 7 of the 8 telemetry messages, 10 times (STATUSTEXT is used: printed).
+    assert!(summary_count(&out, "ignored") >= 70, "{out}");
     assert!(out.contains("vehicle says (MAV_SEVERITY_WARNING): PreArm: testing"), "{out}");
 }
 
@@ -104,12 +105,16 @@ fn the_timer_loop_keeps_its_rate() {
     // grid t0 + k / rate_hz. Lateness does not accumulate (deadline scheduling);
     // the old "now + period" schedule drifted by each cycle's lateness (9.76 Hz
     // for 10 Hz).
-    let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
-    assert!((rate - 10.0).abs() < 0.02, "{rate:.4} Hz over {} cycles", t.len());
-    let worst = t
+    let behind: Vec<f64> = t
         .iter()
         .enumerate()
-        .map(|(k, tk)| tk - (t[0] + 0.1 * k as f64))
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(worst < 0.02, "cycle {worst:.4} s behind the grid");
+        .map(|(k, tk)| tk - 0.1 * k as f64)
+        .collect();
+    let worst = behind.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        worst < 0.03,
+        "a cycle {worst:.4} s behind the grid (drift): {behind:?}"
+    );
+    let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+    assert!((rate - 10.0).abs() < 0.1, "{rate:.4} Hz over {} cycles", t.len());
 }

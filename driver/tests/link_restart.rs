@@ -80,14 +80,26 @@ fn the_vehicle_is_re_pinned_from_a_new_port_but_nobody_else_is() {
     assert_eq!(stolen, 0, "setpoints went to an intruder");
     // The vehicle is back from a new port: re-pinned, tracking resumes there.
     let mut new = vehicle_at("127.0.0.1:0", port);
+    // Its clock is recognisable in the setpoints (they echo the state's time).
+    new.time_ms = 1_000_000;
     assert!(
         until_tracking(&mut new, Duration::from_secs(10)),
         "not re-pinned to the vehicle's new port"
     );
-    // The old port gets nothing any more.
+    // The old port got nothing meant for the new one (what it holds was sent
+    // before the re-pin).
     run_vehicle(&mut new, Duration::from_millis(500), true, true);
-    let stale = old.recv(Duration::from_millis(300));
-    assert!(stale.is_empty(), "{stale:?}");
+    loop {
+        let queued = old.recv(Duration::from_millis(100));
+        if queued.is_empty() {
+            break;
+        }
+        for m in &queued {
+            if let Some(s) = setpoint(m) {
+                assert!(s.time_boot_ms < 1_000_000, "sent to the old port: {s:?}");
+            }
+        }
+    }
     let (_, out) = {
         drop(new);
         finish(child, Duration::from_secs(20))

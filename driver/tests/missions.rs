@@ -2,6 +2,9 @@
 //! lock-step (`loop.cycle_on_state`): the vehicle publishes a state, waits for
 //! the setpoint answering it, and moves by it for 0.1 s of its own time.
 
+// REQUEST_DATA_STREAM and the *_INT global frames are superseded in MAVLink but still in use.
+#![allow(deprecated)]
+
 mod common;
 
 use std::time::Duration;

@@ -3,6 +3,9 @@
 //! `MAV_CMD_SET_MESSAGE_INTERVAL`, one at a time, and falls back to
 //! `REQUEST_DATA_STREAM` when the vehicle refuses or does not answer.
 
+// REQUEST_DATA_STREAM and the *_INT global frames are superseded in MAVLink but still in use.
+#![allow(deprecated)]
+
 mod common;
 
 use std::time::Duration;

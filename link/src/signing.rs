@@ -446,7 +446,8 @@ mod tests {
         let mut lenient = signing(3, false);
         assert_eq!(strict.verify(&raw, T0), Verdict::Unsigned);
         assert!(!strict.accepts(Verdict::Unsigned));
-        assert!(lenient.accepts(lenient.verify(&raw, T0)));
+        let v = lenient.verify(&raw, T0);
+        assert!(lenient.accepts(v));
         assert!(!lenient.accepts(Verdict::BadSignature));
         assert!(!lenient.accepts(Verdict::Replayed));
     }

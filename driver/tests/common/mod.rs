@@ -2,6 +2,8 @@
 //! `seaband-driver` binary against it.
 
 #![allow(dead_code)]
+// REQUEST_DATA_STREAM and the *_INT global frames are superseded in MAVLink but still sent.
+#![allow(deprecated)]
 
 use std::net::{SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
