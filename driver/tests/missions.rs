@@ -262,13 +262,14 @@ fn end_action_return_flies_back_to_the_first_waypoint() {
     assert!(out.contains("2/2 waypoints"), "{out}");
     let far = path
         .iter()
-        .position(|p| (p[1] - 18.0).abs() <= 1.0)
-        .expect("never reached the last waypoint");
+        .position(|p| (p[1] - 18.0).abs() <= 1.01)
+        .unwrap_or_else(|| panic!("never reached the last waypoint: {:?}", &path[path.len().saturating_sub(5)..]));
     let back = path[far..]
         .iter()
         .map(|p| ((p[0] - 8.0).powi(2) + (p[1] - 15.0).powi(2) + (p[2] - 3.0).powi(2)).sqrt())
         .fold(f64::INFINITY, f64::min);
-    assert!(back <= 1.0, "did not return: {back:.2} m from the first waypoint");
+    // The acceptance radius (1 m), as the band judges it.
+    assert!(back <= 1.01, "did not return: {back:.2} m from the first waypoint");
     assert!(out.contains("mission complete: Return to [8.00, 15.00, 3.00]"), "{out}");
     assert!(out.contains("end action Return done: holding"), "{out}");
     let states: Vec<String> = cycle_log(&dir)

@@ -113,10 +113,12 @@ def main():
             boot_ms += 50
             att = tx.attitude_encode(boot_ms, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             pos = tx.local_position_ned_encode(boot_ms, 8.0, 13.0, 3.0, 0.0, 0.0, 0.0)
+            # Signed in the order sent: the timestamps of one stream must increase.
+            first = pack(tx, att)
             frame = pack(tx, pos)
             if captured is None and t - start > 0.5:
                 captured = frame
-            sock.sendto(pack(tx, att) + frame, driver)
+            sock.sendto(first + frame, driver)
             next_state += 0.05
         if driver is not None and not attacked and t - start >= a.attack_at and captured:
             attacked = True
