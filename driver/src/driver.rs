@@ -276,7 +276,11 @@ impl<N: Navigator> Driver<N> {
             None => None,
         };
         let obstacle_feed = match cfg.obstacles.bind {
-            Some(b) => Some(bind(b, &cfg.obstacles.allowed_sources, "the obstacle feed")?),
+            Some(b) => Some(bind(
+                b,
+                &cfg.obstacles.allowed_sources,
+                "the obstacle feed",
+            )?),
             None => None,
         };
         let log = match &cfg.log.cycle_log {
@@ -553,7 +557,9 @@ impl<N: Navigator> Driver<N> {
             MissionState::Flying if all_reached && !self.mission_pending => {
                 let target = match self.cfg.mission.end_action {
                     EndAction::Hold => None,
-                    EndAction::Surface => self.waypoints.last().map(|w| Vector3::new(w.x, w.y, 0.0)),
+                    EndAction::Surface => {
+                        self.waypoints.last().map(|w| Vector3::new(w.x, w.y, 0.0))
+                    }
                     EndAction::Return => self.waypoints.first().copied(),
                 };
                 match target {
@@ -573,7 +579,8 @@ impl<N: Navigator> Driver<N> {
                 }
             }
             MissionState::EndLeg
-                if nav.is_some_and(|n| n.remaining_waypoints == 0 || n.status == NavStatus::Done) =>
+                if nav
+                    .is_some_and(|n| n.remaining_waypoints == 0 || n.status == NavStatus::Done) =>
             {
                 self.report.mission = MissionState::Done;
                 self.event(format!(
@@ -665,7 +672,10 @@ impl<N: Navigator> Driver<N> {
             // Not steering: no-progress is not the waypoint's fault.
             self.progress.update(now, None, &self.state.position);
         } else if fresh {
-            let target = nav.as_ref().and_then(|n| n.target_waypoint).map(Vector3::from);
+            let target = nav
+                .as_ref()
+                .and_then(|n| n.target_waypoint)
+                .map(Vector3::from);
             self.report.unreachable = self.progress.update(now, target, &self.state.position);
         }
         let command = self.send_command(action, nav.as_ref(), fresh, dt);

@@ -455,15 +455,24 @@ mod tests {
         }
         assert_eq!(
             sent,
-            [(0.0, Request::Arm), (1.0, Request::Arm), (2.0, Request::Arm)]
+            [
+                (0.0, Request::Arm),
+                (1.0, Request::Arm),
+                (2.0, Request::Arm)
+            ]
         );
         assert_eq!(e.phase(), Phase::Refused);
         let refused = e.take_events().pop().unwrap();
-        assert!(refused.to_string().contains("arming FAILED after 3"), "{refused}");
+        assert!(
+            refused.to_string().contains("arming FAILED after 3"),
+            "{refused}"
+        );
         // Without any answer, the same bound.
         let mut e = Engagement::new(cfg(Some(SubMode::Guided), false));
         e.on_heartbeat(hb(SubMode::Manual, true));
-        let n = (0..100).filter(|k| e.poll(0.25 * f64::from(*k)).is_some()).count();
+        let n = (0..100)
+            .filter(|k| e.poll(0.25 * f64::from(*k)).is_some())
+            .count();
         assert_eq!(n, 3);
         assert!(
             e.take_events()
@@ -527,6 +536,10 @@ mod tests {
         );
         assert_eq!(e.poll(0.0), Some(Request::Mode(SubMode::Guided)));
         e.on_heartbeat(hb(SubMode::Guided, false));
-        assert_eq!(e.poll(0.1), Some(Request::Arm), "the foreign DENIED did not count");
+        assert_eq!(
+            e.poll(0.1),
+            Some(Request::Arm),
+            "the foreign DENIED did not count"
+        );
     }
 }

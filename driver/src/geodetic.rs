@@ -163,11 +163,11 @@ mod tests {
     #[test]
     fn within_a_centimetre_of_an_independent_reference_within_1_km() {
         let origins = [
-            (63.44, 10.40, 0.0),  // Trondheimsfjord (the paper's field trials)
-            (0.0, 0.0, 0.0),      // equator
-            (-45.0, 170.5, 2.0),  // southern hemisphere, surface 2 m above MSL
-            (78.2, 15.6, 0.0),    // Svalbard: close to the pole
-            (36.8, -121.9, 0.0),  // Monterey Bay: west of Greenwich
+            (63.44, 10.40, 0.0), // Trondheimsfjord (the paper's field trials)
+            (0.0, 0.0, 0.0),     // equator
+            (-45.0, 170.5, 2.0), // southern hemisphere, surface 2 m above MSL
+            (78.2, 15.6, 0.0),   // Svalbard: close to the pole
+            (36.8, -121.9, 0.0), // Monterey Bay: west of Greenwich
         ];
         let mut worst: f64 = 0.0;
         for (lat0, lon0, alt0) in origins {

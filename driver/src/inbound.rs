@@ -188,7 +188,10 @@ impl<N: Navigator> Driver<N> {
             }
             MissionReply::Rejected(e) => {
                 self.link.send(&messages::mission_ack(to, Some(e)));
-                self.event(format!("mission upload from {}/{} refused: {e:?}", to.0, to.1));
+                self.event(format!(
+                    "mission upload from {}/{} refused: {e:?}",
+                    to.0, to.1
+                ));
             }
         }
     }

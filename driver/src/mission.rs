@@ -134,9 +134,7 @@ pub fn waypoint(item: &ItemIn, origin: Option<&LocalFrame>) -> Result<Vector3<f6
     let z = f64::from(item.z);
     let depth = match item.frame {
         FRAME_LOCAL_NED => z,
-        FRAME_GLOBAL | FRAME_GLOBAL_INT => {
-            origin.map_or(f64::NAN, LocalFrame::surface_alt_m) - z
-        }
+        FRAME_GLOBAL | FRAME_GLOBAL_INT => origin.map_or(f64::NAN, LocalFrame::surface_alt_m) - z,
         FRAME_GLOBAL_RELATIVE_ALT | FRAME_GLOBAL_RELATIVE_ALT_INT => -z,
         _ => return Err(MissionError::UnsupportedFrame),
     };
@@ -355,8 +353,14 @@ mod tests {
         // Refusals with the right result.
         for (item, e) in [
             (at(FRAME_GLOBAL_INT, 0, 0, 2.0), MissionError::InvalidZ),
-            (at(FRAME_GLOBAL_INT, 300_000_000, 0, -1.0), MissionError::InvalidX),
-            (at(FRAME_GLOBAL_INT, 0, 1_800_000_000, -1.0), MissionError::InvalidY),
+            (
+                at(FRAME_GLOBAL_INT, 300_000_000, 0, -1.0),
+                MissionError::InvalidX,
+            ),
+            (
+                at(FRAME_GLOBAL_INT, 0, 1_800_000_000, -1.0),
+                MissionError::InvalidY,
+            ),
             (at(10, 0, 0, -1.0), MissionError::UnsupportedFrame), // GLOBAL_TERRAIN_ALT
         ] {
             m.on_count(0.0, 1);

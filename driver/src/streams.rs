@@ -241,7 +241,10 @@ mod tests {
         assert_eq!(s.poll(5.0), None);
         let r = s.take_reports();
         assert_eq!(r[0], "stream LOCAL_POSITION_NED every 100000 µs: ACCEPTED");
-        assert!(r[1].contains("UNSUPPORTED") && r[1].contains("EXTRA1"), "{r:?}");
+        assert!(
+            r[1].contains("UNSUPPORTED") && r[1].contains("EXTRA1"),
+            "{r:?}"
+        );
     }
 
     #[test]

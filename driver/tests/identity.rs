@@ -41,7 +41,6 @@ fn ardusub_telemetry() -> Vec<MavMessage> {
         MavMessage::STATUSTEXT(STATUSTEXT_DATA {
             severity: MavSeverity::MAV_SEVERITY_WARNING,
             text: text.into(),
-            ..Default::default()
         }),
         // A command for QGroundControl (255/190) on the same link.
         MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
@@ -84,7 +83,10 @@ fn ordinary_telemetry_is_ignored_and_only_requests_to_us_are_unexpected() {
     assert_eq!(summary_count(&out, "unexpected"), 2, "{out}");
     // 7 of the 8 telemetry messages, 10 times (STATUSTEXT is used: printed).
     assert!(summary_count(&out, "ignored") >= 70, "{out}");
-    assert!(out.contains("vehicle says (MAV_SEVERITY_WARNING): PreArm: testing"), "{out}");
+    assert!(
+        out.contains("vehicle says (MAV_SEVERITY_WARNING): PreArm: testing"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -116,5 +118,9 @@ fn the_timer_loop_keeps_its_rate() {
         "a cycle {worst:.4} s behind the grid (drift): {behind:?}"
     );
     let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
-    assert!((rate - 10.0).abs() < 0.1, "{rate:.4} Hz over {} cycles", t.len());
+    assert!(
+        (rate - 10.0).abs() < 0.1,
+        "{rate:.4} Hz over {} cycles",
+        t.len()
+    );
 }

@@ -106,5 +106,8 @@ fn the_vehicle_is_re_pinned_from_a_new_port_but_nobody_else_is() {
     };
     assert_eq!(summary_count(&out, "re-pins"), 1, "{out}");
     assert!(summary_count(&out, "wrong address") >= 10, "{out}");
-    assert!(out.contains("link re-pinned to the vehicle at 127.0.0.1:"), "{out}");
+    assert!(
+        out.contains("link re-pinned to the vehicle at 127.0.0.1:"),
+        "{out}"
+    );
 }

@@ -215,8 +215,12 @@ fn holding(n: usize) -> impl Fn(&[Setpoint]) -> bool {
 fn after_the_mission_the_driver_holds_and_keeps_its_heartbeats() {
     let dir = temp_dir("end-hold");
     let mut v = FakeVehicle::new([8.0, 13.0, 3.0], std::f64::consts::FRAC_PI_2);
-    let cfg = config(v.addr(), "[[8.0, 15.0, 3.0]]", "[loop]\ncycle_on_state = true\n")
-        .replace("exit_when_done = true", "exit_when_done = false");
+    let cfg = config(
+        v.addr(),
+        "[[8.0, 15.0, 3.0]]",
+        "[loop]\ncycle_on_state = true\n",
+    )
+    .replace("exit_when_done = true", "exit_when_done = false");
     let child = spawn_driver(&dir, &cfg, 60.0);
     v.wait_for_driver(Duration::from_secs(20));
     let path = fly_until(&mut v, 2000, holding(10));
@@ -241,7 +245,11 @@ fn after_the_mission_the_driver_holds_and_keeps_its_heartbeats() {
     assert!(out.contains("mission complete: holding"), "{out}");
     let log = cycle_log(&dir);
     let done = log.iter().position(|l| l["mission"] == "done").unwrap();
-    assert!(log[done..].iter().all(|l| l["action"]["reason"] == "mission_complete"));
+    assert!(
+        log[done..]
+            .iter()
+            .all(|l| l["action"]["reason"] == "mission_complete")
+    );
 }
 
 #[test]
@@ -263,14 +271,25 @@ fn end_action_return_flies_back_to_the_first_waypoint() {
     let far = path
         .iter()
         .position(|p| (p[1] - 18.0).abs() <= 1.01)
-        .unwrap_or_else(|| panic!("never reached the last waypoint: {:?}", &path[path.len().saturating_sub(5)..]));
+        .unwrap_or_else(|| {
+            panic!(
+                "never reached the last waypoint: {:?}",
+                &path[path.len().saturating_sub(5)..]
+            )
+        });
     let back = path[far..]
         .iter()
         .map(|p| ((p[0] - 8.0).powi(2) + (p[1] - 15.0).powi(2) + (p[2] - 3.0).powi(2)).sqrt())
         .fold(f64::INFINITY, f64::min);
     // The acceptance radius (1 m), as the band judges it.
-    assert!(back <= 1.01, "did not return: {back:.2} m from the first waypoint");
-    assert!(out.contains("mission complete: Return to [8.00, 15.00, 3.00]"), "{out}");
+    assert!(
+        back <= 1.01,
+        "did not return: {back:.2} m from the first waypoint"
+    );
+    assert!(
+        out.contains("mission complete: Return to [8.00, 15.00, 3.00]"),
+        "{out}"
+    );
     assert!(out.contains("end action Return done: holding"), "{out}");
     let states: Vec<String> = cycle_log(&dir)
         .iter()
@@ -285,8 +304,12 @@ fn end_action_return_flies_back_to_the_first_waypoint() {
 fn end_action_surface_rises_to_the_surface() {
     let dir = temp_dir("end-surface");
     let mut v = FakeVehicle::new([8.0, 13.0, 3.0], std::f64::consts::FRAC_PI_2);
-    let cfg = config(v.addr(), "[[8.0, 15.0, 3.0]]", "[loop]\ncycle_on_state = true\n")
-        .replace("[mission]", "[mission]\nend_action = \"surface\"");
+    let cfg = config(
+        v.addr(),
+        "[[8.0, 15.0, 3.0]]",
+        "[loop]\ncycle_on_state = true\n",
+    )
+    .replace("[mission]", "[mission]\nend_action = \"surface\"");
     let child = spawn_driver(&dir, &cfg, 120.0);
     v.wait_for_driver(Duration::from_secs(20));
     let path = fly(&mut v, 6000);
@@ -294,7 +317,10 @@ fn end_action_surface_rises_to_the_surface() {
     assert_eq!(code, Some(0), "{out}");
     let last = path.last().unwrap();
     assert!(last[2] <= 1.0, "ended at depth {:.2} m", last[2]);
-    assert!(((last[0] - 8.0).powi(2) + (last[1] - 15.0).powi(2)).sqrt() <= 1.0, "{last:?}");
+    assert!(
+        ((last[0] - 8.0).powi(2) + (last[1] - 15.0).powi(2)).sqrt() <= 1.0,
+        "{last:?}"
+    );
     assert!(out.contains("end action Surface done"), "{out}");
 }
 
@@ -319,9 +345,13 @@ fn a_qgroundcontrol_mission_in_a_global_frame_is_flown_in_the_local_frame() {
     let dir = temp_dir("mission-global");
     let mut v = FakeVehicle::new([0.0, 0.0, 2.0], 0.0);
     let (lat0, lon0) = (634_400_000i32, 104_000_000i32);
-    let cfg = config(v.addr(), "[]", "[loop]\ncycle_on_state = true\n[mission.origin]\nlat_deg = 63.44\nlon_deg = 10.40\n")
-        .replace("[mission]", "[mission]\nsource = \"mavlink\"")
-        .replace("[link]", "[link]\nmission_peers = [[250, 190]]");
+    let cfg = config(
+        v.addr(),
+        "[]",
+        "[loop]\ncycle_on_state = true\n[mission.origin]\nlat_deg = 63.44\nlon_deg = 10.40\n",
+    )
+    .replace("[mission]", "[mission]\nsource = \"mavlink\"")
+    .replace("[link]", "[link]\nmission_peers = [[250, 190]]");
     let child = spawn_driver(&dir, &cfg, 60.0);
     v.wait_for_driver(Duration::from_secs(20));
     v.heartbeat();
@@ -356,12 +386,8 @@ fn a_qgroundcontrol_mission_in_a_global_frame_is_flown_in_the_local_frame() {
         }
         panic!("expected message did not come");
     };
-    let ack = |r: MavMissionResult| {
-        move |m: &MavMessage| matches!(m, MavMessage::MISSION_ACK(a) if a.mavtype == r)
-    };
-    let request = |seq: u16| {
-        move |m: &MavMessage| matches!(m, MavMessage::MISSION_REQUEST_INT(r) if r.seq == seq)
-    };
+    let ack = |r: MavMissionResult| move |m: &MavMessage| matches!(m, MavMessage::MISSION_ACK(a) if a.mavtype == r);
+    let request = |seq: u16| move |m: &MavMessage| matches!(m, MavMessage::MISSION_REQUEST_INT(r) if r.seq == seq);
     // Refused, each with its own result: a terrain frame, a latitude beyond
     // 90°, a waypoint above the surface, and a fence upload (mission_type 1).
     for (bad, result) in [
@@ -370,7 +396,13 @@ fn a_qgroundcontrol_mission_in_a_global_frame_is_flown_in_the_local_frame() {
             MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
         ),
         (
-            item(0, MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 300_000_000, 0, -1.0),
+            item(
+                0,
+                MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                300_000_000,
+                0,
+                -1.0,
+            ),
             MavMissionResult::MAV_MISSION_INVALID_PARAM5_X,
         ),
         (
@@ -392,9 +424,29 @@ fn a_qgroundcontrol_mission_in_a_global_frame_is_flown_in_the_local_frame() {
     let (dlat, dlon) = (269, 601);
     v.send_as(250, 190, &[count(2)]);
     expect(&mut v, &request(0));
-    v.send_as(250, 190, &[item(0, MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, dlat, 0, -3.0)]);
+    v.send_as(
+        250,
+        190,
+        &[item(
+            0,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            dlat,
+            0,
+            -3.0,
+        )],
+    );
     expect(&mut v, &request(1));
-    v.send_as(250, 190, &[item(1, MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, dlat, dlon, -4.0)]);
+    v.send_as(
+        250,
+        190,
+        &[item(
+            1,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            dlat,
+            dlon,
+            -4.0,
+        )],
+    );
     expect(&mut v, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
     let path = fly(&mut v, 3000);
     let (code, out) = finish(child, Duration::from_secs(30));
@@ -402,7 +454,10 @@ fn a_qgroundcontrol_mission_in_a_global_frame_is_flown_in_the_local_frame() {
     assert!(out.contains("2/2 waypoints"), "{out}");
     let w0 = small_offset_ned(63.44, dlat, 0);
     let w1 = small_offset_ned(63.44, dlat, dlon);
-    assert!((w0[0] - 3.0).abs() < 0.05 && w1[1] > 2.9 && w1[1] < 3.1, "{w0:?} {w1:?}");
+    assert!(
+        (w0[0] - 3.0).abs() < 0.05 && w1[1] > 2.9 && w1[1] < 3.1,
+        "{w0:?} {w1:?}"
+    );
     // The waypoints the band steered for: within 1 cm of the reference.
     let mut targets: Vec<[f64; 3]> = Vec::new();
     for l in cycle_log(&dir) {

@@ -60,7 +60,8 @@ fn run(name: &str, key_args: &[&str], key_file: &str, key_format: &str) -> Optio
     };
     let dir = temp_dir(name);
     std::fs::write(dir.join("vehicle.key"), key_file).unwrap();
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/pymavlink_vehicle.py");
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/pymavlink_vehicle.py");
     let out_json = dir.join("pymavlink.json");
     let mut vehicle = Command::new(py)
         .arg(&script)
@@ -129,7 +130,12 @@ fn check(o: &Outcome) {
 #[test]
 fn hex_key_both_directions_and_refusals() {
     let key = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
-    if let Some(o) = run("signing-hex", &["--key-hex", key], &format!("{key}\n"), "hex") {
+    if let Some(o) = run(
+        "signing-hex",
+        &["--key-hex", key],
+        &format!("{key}\n"),
+        "hex",
+    ) {
         check(&o);
     }
 }
@@ -158,7 +164,20 @@ fn a_driver_with_another_key_accepts_nothing_and_commands_nothing() {
     assert_eq!(s["setpoints"], 0, "{s}");
     assert_eq!(s["goodsig"], 0, "{s}");
     assert!(s["badsig"].as_u64().unwrap() >= 3, "{s}");
-    assert_eq!(summary_count(&o.driver_out, "accepted"), 0, "{}", o.driver_out);
-    assert!(summary_count(&o.driver_out, "bad signature") >= 20, "{}", o.driver_out);
-    assert!(o.driver_out.contains("vehicle WAIT_LINK no heartbeat"), "{}", o.driver_out);
+    assert_eq!(
+        summary_count(&o.driver_out, "accepted"),
+        0,
+        "{}",
+        o.driver_out
+    );
+    assert!(
+        summary_count(&o.driver_out, "bad signature") >= 20,
+        "{}",
+        o.driver_out
+    );
+    assert!(
+        o.driver_out.contains("vehicle WAIT_LINK no heartbeat"),
+        "{}",
+        o.driver_out
+    );
 }

@@ -24,7 +24,10 @@ fn requests(v: &FakeVehicle) -> Vec<String> {
             }
             MavMessage::REQUEST_DATA_STREAM(r) => {
                 assert_eq!(r.start_stop, 1);
-                Some(format!("D({}, {})", r.req_stream_id as u8, r.req_message_rate))
+                Some(format!(
+                    "D({}, {})",
+                    r.req_stream_id as u8, r.req_message_rate
+                ))
             }
             _ => None,
         })
@@ -46,7 +49,10 @@ fn accepted_intervals_at_the_loop_rate() {
     let mut v = FakeVehicle::new([8.0, 13.0, 3.0], 0.0);
     let out = run(&mut v, "streams-ok", "[loop]\nrate_hz = 5.0\n", 2.0);
     assert_eq!(requests(&v), ["I(32, 200000)", "I(30, 200000)"], "{out}");
-    assert!(out.contains("stream ATTITUDE every 200000 µs: ACCEPTED"), "{out}");
+    assert!(
+        out.contains("stream ATTITUDE every 200000 µs: ACCEPTED"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -79,7 +85,10 @@ fn refused_or_unanswered_intervals_fall_back_to_data_streams() {
         ],
         "{out}"
     );
-    assert!(out.contains("stream LOCAL_POSITION_NED: SET_MESSAGE_INTERVAL unanswered"), "{out}");
+    assert!(
+        out.contains("stream LOCAL_POSITION_NED: SET_MESSAGE_INTERVAL unanswered"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -101,7 +110,12 @@ fn streams_are_requested_again_after_a_lost_link() {
     let (_, out) = finish(child, Duration::from_secs(15));
     assert_eq!(
         requests(&v),
-        ["I(32, 100000)", "I(30, 100000)", "I(32, 100000)", "I(30, 100000)"],
+        [
+            "I(32, 100000)",
+            "I(30, 100000)",
+            "I(32, 100000)",
+            "I(30, 100000)"
+        ],
         "{out}"
     );
     // And with request_streams = false, none at all.

@@ -58,12 +58,23 @@ fn a_vehicle_that_denies_the_mode_is_never_commanded() {
         "motion setpoints sent to a vehicle that refused: {:?}",
         setpoints(&got)
     );
-    assert!(!got.iter().any(|(_, m)| matches!(m, MavMessage::MANUAL_CONTROL(_))));
+    assert!(
+        !got.iter()
+            .any(|(_, m)| matches!(m, MavMessage::MANUAL_CONTROL(_)))
+    );
     // DENIED ends the requests at once; arming is never asked in the wrong mode.
-    assert_eq!(commands(&v, MavCmd::MAV_CMD_DO_SET_MODE), 1, "{:?}", v.commands);
+    assert_eq!(
+        commands(&v, MavCmd::MAV_CMD_DO_SET_MODE),
+        1,
+        "{:?}",
+        v.commands
+    );
     assert_eq!(commands(&v, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM), 0);
     assert!(out.contains("COMMAND_ACK mode GUIDED: DENIED"), "{out}");
-    assert!(out.contains("refused: mode GUIDED DENIED after 1 request(s)"), "{out}");
+    assert!(
+        out.contains("refused: mode GUIDED DENIED after 1 request(s)"),
+        "{out}"
+    );
     assert!(out.contains("vehicle REFUSED MANUAL disarmed"), "{out}");
     assert_eq!(phases(&dir), ["wait_link", "engaging", "refused"]);
     assert!(!actions(&dir).iter().any(|a| a == "track" || a == "hold"));
@@ -102,8 +113,16 @@ fn unanswered_requests_are_repeated_a_bounded_number_of_times() {
     let (_, out) = finish(child, Duration::from_secs(15));
     assert!(setpoints(&got).is_empty());
     // command_attempts = 3 (default), 0.3 s apart: all spent well within 2.5 s.
-    assert_eq!(commands(&v, MavCmd::MAV_CMD_DO_SET_MODE), 3, "{:?}", v.commands);
-    assert!(out.contains("refused: mode GUIDED unanswered after 3 request(s)"), "{out}");
+    assert_eq!(
+        commands(&v, MavCmd::MAV_CMD_DO_SET_MODE),
+        3,
+        "{:?}",
+        v.commands
+    );
+    assert!(
+        out.contains("refused: mode GUIDED unanswered after 3 request(s)"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -132,7 +151,10 @@ fn mode_then_arm_then_track_until_a_pilot_takes_over() {
         .into_iter()
         .filter(|(t, _)| *t > 0.3)
         .collect();
-    assert!(late.is_empty(), "commanding after the pilot took over: {late:?}");
+    assert!(
+        late.is_empty(),
+        "commanding after the pilot took over: {late:?}"
+    );
     let (_, out) = finish(child, Duration::from_secs(15));
     assert!(
         out.contains("vehicle left the driver's control: now MANUAL armed"),
@@ -142,7 +164,10 @@ fn mode_then_arm_then_track_until_a_pilot_takes_over() {
     assert_eq!(commands(&v, MavCmd::MAV_CMD_DO_SET_MODE), 1);
     assert_eq!(commands(&v, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM), 1);
     assert!(out.contains("[ENGAGED GUIDED armed]"), "status line: {out}");
-    assert!(out.contains("[OVERRIDDEN MANUAL armed]"), "status line: {out}");
+    assert!(
+        out.contains("[OVERRIDDEN MANUAL armed]"),
+        "status line: {out}"
+    );
     assert_eq!(
         phases(&dir),
         ["wait_link", "engaging", "engaged", "overridden"]
@@ -156,8 +181,15 @@ fn mode_then_arm_then_track_until_a_pilot_takes_over() {
     assert_eq!(engaged_line["vehicle"]["armed"], true);
     let acts = actions(&dir);
     let first_track = acts.iter().position(|a| a == "track").unwrap();
-    assert!(acts[..first_track].iter().all(|a| a == "silent" || a == "standby"));
-    assert!(matches!(acts.last().unwrap().as_str(), "standby" | "silent"));
+    assert!(
+        acts[..first_track]
+            .iter()
+            .all(|a| a == "silent" || a == "standby")
+    );
+    assert!(matches!(
+        acts.last().unwrap().as_str(),
+        "standby" | "silent"
+    ));
 }
 
 #[test]
@@ -182,9 +214,11 @@ fn without_requests_the_driver_waits_for_the_pilot() {
     // The pilot selects STABILIZE but has not armed: still nothing.
     (v.mode, v.armed) = (STABILIZE, false);
     let disarmed = run_vehicle(&mut v, Duration::from_millis(800), true, true);
-    assert!(!disarmed
-        .iter()
-        .any(|(_, m)| matches!(m, MavMessage::MANUAL_CONTROL(_))));
+    assert!(
+        !disarmed
+            .iter()
+            .any(|(_, m)| matches!(m, MavMessage::MANUAL_CONTROL(_)))
+    );
     // Armed: sticks.
     v.armed = true;
     let flying = run_vehicle(&mut v, Duration::from_millis(1200), true, true);
@@ -226,8 +260,14 @@ fn acknowledgements_for_another_ground_station_are_not_ours() {
     v.on_arm = Answer::Accept;
     let got = run_vehicle(&mut v, Duration::from_millis(2000), true, true);
     let (_, out) = finish(child, Duration::from_secs(15));
-    assert!(!out.contains("refused"), "a foreign DENIED was taken for ours: {out}");
+    assert!(
+        !out.contains("refused"),
+        "a foreign DENIED was taken for ours: {out}"
+    );
     assert!(v.armed);
-    assert!(setpoints(&got).iter().any(|(_, s)| speed(s.v) > 0.04), "{out}");
+    assert!(
+        setpoints(&got).iter().any(|(_, s)| speed(s.v) > 0.04),
+        "{out}"
+    );
     assert!(commands(&v, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM) >= 2);
 }

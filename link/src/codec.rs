@@ -6,7 +6,9 @@
 //! says whether anything in it was not a frame.
 
 use mavlink::dialects::ardupilotmega::MavMessage;
-use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkReader, MavlinkVersion, Message};
+use mavlink::{
+    MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkReader, MavlinkVersion, Message,
+};
 
 use crate::signing::{LinkSigning, Verdict};
 

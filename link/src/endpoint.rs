@@ -359,7 +359,9 @@ mod tests {
         assert_eq!(vehicle.counters.malformed, 1);
         assert_eq!(vehicle.peer(), None);
         // A valid frame from an unknown system id: counted, dropped.
-        intruder.send_to(&frame(42, 1, &heartbeat()), vaddr).unwrap();
+        intruder
+            .send_to(&frame(42, 1, &heartbeat()), vaddr)
+            .unwrap();
         assert_eq!(vehicle.recv(T).unwrap().unwrap().len(), 0);
         assert_eq!(vehicle.counters.unknown_peer, 1);
         // The GCS is accepted and pinned.
@@ -403,7 +405,10 @@ mod tests {
         let silence = Duration::from_millis(200);
         let mut gcs = udpin(EndpointConfig {
             allowed_ips: vec!["127.0.0.1".parse().unwrap()],
-            repin: Some(Repin { id: (1, 1), silence }),
+            repin: Some(Repin {
+                id: (1, 1),
+                silence,
+            }),
             ..EndpointConfig::new(255, 196, vec![(1, 1), (250, 190)])
         });
         let to = gcs.local_addr().unwrap();

@@ -150,10 +150,12 @@ impl SigningKey {
     pub fn parse(bytes: &[u8], format: KeyFormat, path: &Path) -> Result<Self, KeyError> {
         let path_buf = || path.to_owned();
         let key = match format {
-            KeyFormat::Raw => <[u8; KEY_LEN]>::try_from(bytes).map_err(|_| KeyError::RawLength {
-                path: path_buf(),
-                len: bytes.len(),
-            })?,
+            KeyFormat::Raw => {
+                <[u8; KEY_LEN]>::try_from(bytes).map_err(|_| KeyError::RawLength {
+                    path: path_buf(),
+                    len: bytes.len(),
+                })?
+            }
             KeyFormat::Hex => {
                 let digits: Vec<u8> = bytes
                     .iter()
@@ -362,17 +364,17 @@ mod tests {
         let mut rx = signing(3, true);
         for f in [&a, &b, &c] {
             assert_eq!(
-                rx.verify(&MAVLinkMessageRaw::V2(f.clone()), T0),
+                rx.verify(&MAVLinkMessageRaw::V2(*f), T0),
                 Verdict::Signed
             );
         }
         // The same frame again is a replay; so is an older one.
         assert_eq!(
-            rx.verify(&MAVLinkMessageRaw::V2(c.clone()), T0),
+            rx.verify(&MAVLinkMessageRaw::V2(c), T0),
             Verdict::Replayed
         );
         assert_eq!(
-            rx.verify(&MAVLinkMessageRaw::V2(a.clone()), T0),
+            rx.verify(&MAVLinkMessageRaw::V2(a), T0),
             Verdict::Replayed
         );
         // Another key: bad signature; one flipped payload byte: bad signature.
@@ -406,7 +408,7 @@ mod tests {
         let mut fresh_tx = signing(3, true);
         let fresh = signed_frame(&mut fresh_tx, 1, T0 - 5_900_000);
         assert_eq!(
-            rx.verify(&MAVLinkMessageRaw::V2(fresh.clone()), T0),
+            rx.verify(&MAVLinkMessageRaw::V2(fresh), T0),
             Verdict::Signed
         );
         // The stream (link 7, system 1, component 1) now exists: its later frames
