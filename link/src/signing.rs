@@ -363,20 +363,11 @@ mod tests {
         assert_eq!(c.signature_timestamp(), T0 + 2);
         let mut rx = signing(3, true);
         for f in [&a, &b, &c] {
-            assert_eq!(
-                rx.verify(&MAVLinkMessageRaw::V2(*f), T0),
-                Verdict::Signed
-            );
+            assert_eq!(rx.verify(&MAVLinkMessageRaw::V2(*f), T0), Verdict::Signed);
         }
         // The same frame again is a replay; so is an older one.
-        assert_eq!(
-            rx.verify(&MAVLinkMessageRaw::V2(c), T0),
-            Verdict::Replayed
-        );
-        assert_eq!(
-            rx.verify(&MAVLinkMessageRaw::V2(a), T0),
-            Verdict::Replayed
-        );
+        assert_eq!(rx.verify(&MAVLinkMessageRaw::V2(c), T0), Verdict::Replayed);
+        assert_eq!(rx.verify(&MAVLinkMessageRaw::V2(a), T0), Verdict::Replayed);
         // Another key: bad signature; one flipped payload byte: bad signature.
         let mut other = signing(4, true);
         let forged = signed_frame(&mut other, 1, T0 + 100);
