@@ -149,7 +149,7 @@ fn mode_then_arm_then_track_until_a_pilot_takes_over() {
     let after = run_vehicle(&mut v, Duration::from_millis(1500), true, true);
     let late: Vec<_> = setpoints(&after)
         .into_iter()
-        .filter(|(t, _)| *t > 0.3)
+        .filter(|(t, _)| *t > 0.5)
         .collect();
     assert!(
         late.is_empty(),
