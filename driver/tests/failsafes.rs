@@ -208,7 +208,7 @@ fn a_blocked_planner_holds_and_resumes() {
     .unwrap();
     let during = phase(&mut v, Duration::from_millis(1000), true, true);
     let held: Vec<_> = during.iter().filter(|(t, _)| *t > 0.3).collect();
-    assert!(held.len() >= 5);
+    assert!(held.len() >= 5, "{during:?}");
     assert!(held.iter().all(|(_, s)| s.v == [0.0; 3]), "{during:?}");
     // The obstacle is gone: tracking resumes.
     feed.send_to(br#"{"id":"rock","t":2,"remove":true}"#, feed_addr)

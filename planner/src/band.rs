@@ -464,6 +464,14 @@ impl Band {
         for _ in 0..=params.max_insertion_rounds {
             iterations += self.relax(&ctx, &mut flags);
             removals += self.remove_redundant();
+            // A vehicle or waypoint inside a solid cannot be joined by Eq. (22) insertions:
+            // the gaps next to it stay disconnected whatever is inserted, and relaxation pushes
+            // the new bubbles out again, so the band would grow to `max_bubbles` at hundreds of
+            // times the cost of an update. No insertions then; the status reports the reason
+            // (`VehicleInObstacle` / `WaypointInObstacle`).
+            if self.fixed_bubble_in_solid() {
+                break;
+            }
             let inserted = self.insert_disconnected(&ctx, &mut flags);
             insertions += inserted;
             if inserted == 0 {
@@ -975,6 +983,16 @@ impl Band {
             });
         }
         best
+    }
+
+    /// `true` when the vehicle's bubble or a waypoint's is inside a solid (signed clearance
+    /// below zero; nets are unsigned and never count).
+    fn fixed_bubble_in_solid(&self) -> bool {
+        self.bubbles
+            .iter()
+            .zip(self.clearance.iter())
+            .enumerate()
+            .any(|(i, (b, c))| (i == 0 || b.is_waypoint) && *c < 0.0)
     }
 
     fn status(&self, min_clearance: f64, disconnected: bool, flags: Flags) -> BandStatus {

@@ -7,7 +7,8 @@
 
 use proptest::prelude::*;
 use seaband_planner::{
-    Band, BandParams, BandStatus, DegradedReason, Obstacle, ObstacleSet, Seafloor, Vec3,
+    Band, BandParams, BandStatus, BlockedReason, DegradedReason, Obstacle, ObstacleSet, Seafloor,
+    Vec3,
 };
 
 #[derive(Debug, Clone)]
@@ -96,9 +97,14 @@ fn check(band: &Band, vehicle: Vec3, goal: Vec3, status: BandStatus, params: &Ba
         assert_eq!(b.last().unwrap().center, goal);
         assert!(b.last().unwrap().is_waypoint);
     }
+    // A band whose vehicle or waypoint is inside a solid is not joined (no insertion can
+    // join it; the band stays bounded instead) and says so: Blocked with that reason.
     let disconnected = matches!(
         status,
         BandStatus::Degraded(DegradedReason::Disconnected | DegradedReason::BubbleLimit)
+            | BandStatus::Blocked(
+                BlockedReason::VehicleInObstacle | BlockedReason::WaypointInObstacle { .. }
+            )
     );
     // The literal `Discretization::Paper` mode is known not to settle (see its docs): when it
     // is blocked its band may also be disconnected, so only its other invariants are checked.
