@@ -8,6 +8,7 @@ mod bench;
 mod list;
 mod plan;
 mod run;
+mod sweep;
 mod test;
 mod validate;
 mod vehicle;
@@ -40,6 +41,8 @@ enum Command {
     Vehicle(vehicle::Args),
     /// Planner and simulator benchmark figures, as JSON.
     Bench(bench::Args),
+    /// Monte-Carlo sweeps: run (a shard of) a spec, merge shards, report, replay a case.
+    Sweep(sweep::Args),
 }
 
 /// Writes `text` and a newline to stdout; a closed pipe (`seaband plan W | head`) is not
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::main(a),
         Command::Vehicle(a) => vehicle::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::Sweep(a) => sweep::main(a),
     };
     match result {
         Ok(code) => code,
