@@ -107,7 +107,11 @@ impl fmt::Display for SpecErrors {
             write!(f, "{d}")?;
         }
         let n = self.0.len();
-        write!(f, "{n} error{} in sweep spec", if n == 1 { "" } else { "s" })
+        write!(
+            f,
+            "{n} error{} in sweep spec",
+            if n == 1 { "" } else { "s" }
+        )
     }
 }
 
@@ -130,7 +134,10 @@ mod tests {
         );
         assert_eq!((d.line, d.column), (2, 9));
         let s = d.to_string();
-        assert!(s.starts_with("error: s.toml:2:9: `sweep.seeds`: must be at least 1\n"), "{s}");
+        assert!(
+            s.starts_with("error: s.toml:2:9: `sweep.seeds`: must be at least 1\n"),
+            "{s}"
+        );
         assert!(s.contains("2 | seeds = -1\n  |         ^\n"), "{s}");
         assert!(s.contains("= help: e.g. seeds = 20"), "{s}");
     }

@@ -96,7 +96,10 @@ mod tests {
         assert_ne!(case_seed(&a, "w/s0"), case_seed(&b, "w/s0"));
         assert!(case_seed(&a, "w/s0") <= i64::MAX as u64);
         // The world's key and bytes are framed: moving a byte between them changes the hash.
-        assert_ne!(spec_hash("{}", &[("ab", b"c")]), spec_hash("{}", &[("a", b"bc")]));
+        assert_ne!(
+            spec_hash("{}", &[("ab", b"c")]),
+            spec_hash("{}", &[("a", b"bc")])
+        );
     }
 
     #[test]

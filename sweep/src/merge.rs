@@ -3,9 +3,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::SweepError;
 use crate::store::{ShardFile, shard_files};
 use crate::table::{Cell, Table, TableMeta};
-use crate::SweepError;
 
 /// The merged table and what the merge found.
 #[derive(Debug, Clone)]
@@ -49,7 +49,11 @@ pub fn merge_dir(dir: &Path) -> Result<Merged, SweepError> {
                     "spec {}: {}",
                     &h[..h.len().min(12)],
                     fs.iter()
-                        .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+                        .map(|p| p
+                            .file_name()
+                            .unwrap_or_default()
+                            .to_string_lossy()
+                            .into_owned())
                         .collect::<Vec<_>>()
                         .join(", ")
                 )
@@ -73,7 +77,9 @@ pub fn merge_dir(dir: &Path) -> Result<Merged, SweepError> {
                 if &other != m {
                     return Err(SweepError::BadFile {
                         path: f.clone(),
-                        message: "same spec hash but other columns or settings than the first shard file".into(),
+                        message:
+                            "same spec hash but other columns or settings than the first shard file"
+                                .into(),
                     });
                 }
             }
@@ -104,7 +110,9 @@ pub fn merge_dir(dir: &Path) -> Result<Merged, SweepError> {
         }
     }
     let meta = meta.ok_or_else(|| SweepError::Internal("no metadata".into()))?;
-    let missing: Vec<u64> = (0..meta.cases_total).filter(|c| !rows.contains_key(c)).collect();
+    let missing: Vec<u64> = (0..meta.cases_total)
+        .filter(|c| !rows.contains_key(c))
+        .collect();
     let duplicates = rows
         .iter()
         .filter(|(_, (_, p))| p.len() > 1)

@@ -10,7 +10,9 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+use arrow_array::{
+    Array, ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray,
+};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -37,7 +39,12 @@ pub enum Format {
 impl Format {
     /// The format of `path` by its extension.
     pub fn of(path: &Path) -> Result<Format, SweepError> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
             Some("parquet") => Ok(Format::Parquet),
             Some("csv") => Ok(Format::Csv),
             _ => Err(SweepError::BadFile {
@@ -125,7 +132,10 @@ pub fn parquet_bytes(table: &Table) -> Result<Vec<u8>, SweepError> {
     let meta_json = serde_json::to_string(meta).map_err(perr)?;
     let props = WriterProperties::builder()
         .set_created_by("seaband-sweep".into())
-        .set_key_value_metadata(Some(vec![KeyValue::new(PARQUET_META_KEY.into(), meta_json)]))
+        .set_key_value_metadata(Some(vec![KeyValue::new(
+            PARQUET_META_KEY.into(),
+            meta_json,
+        )]))
         .set_max_row_group_row_count(Some(table.rows.len().max(1)))
         .build();
     let mut out = Vec::new();
@@ -149,7 +159,9 @@ fn read_parquet(path: &Path) -> Result<Table, SweepError> {
         .and_then(|k| k.value.clone())
         .ok_or_else(|| SweepError::BadFile {
             path: path.to_path_buf(),
-            message: format!("no `{PARQUET_META_KEY}` metadata: not written by `seaband sweep merge`"),
+            message: format!(
+                "no `{PARQUET_META_KEY}` metadata: not written by `seaband sweep merge`"
+            ),
         })?;
     let meta: TableMeta = serde_json::from_str(&meta_json).map_err(|e| SweepError::BadFile {
         path: path.to_path_buf(),
@@ -177,13 +189,22 @@ fn read_parquet(path: &Path) -> Result<Table, SweepError> {
                 } else {
                     match c.ty {
                         ColumnType::Int => Cell::Int(
-                            col.as_any().downcast_ref::<Int64Array>().ok_or_else(mismatch)?.value(j),
+                            col.as_any()
+                                .downcast_ref::<Int64Array>()
+                                .ok_or_else(mismatch)?
+                                .value(j),
                         ),
                         ColumnType::Float => Cell::Float(
-                            col.as_any().downcast_ref::<Float64Array>().ok_or_else(mismatch)?.value(j),
+                            col.as_any()
+                                .downcast_ref::<Float64Array>()
+                                .ok_or_else(mismatch)?
+                                .value(j),
                         ),
                         ColumnType::Bool => Cell::Bool(
-                            col.as_any().downcast_ref::<BooleanArray>().ok_or_else(mismatch)?.value(j),
+                            col.as_any()
+                                .downcast_ref::<BooleanArray>()
+                                .ok_or_else(mismatch)?
+                                .value(j),
                         ),
                         ColumnType::Text => Cell::Text(
                             col.as_any()
@@ -212,7 +233,12 @@ fn csv_field(s: &str) -> String {
 /// The table as CSV text.
 pub fn csv_text(table: &Table) -> String {
     let mut s = String::new();
-    let header: Vec<String> = table.meta.columns.iter().map(|c| csv_field(&c.name)).collect();
+    let header: Vec<String> = table
+        .meta
+        .columns
+        .iter()
+        .map(|c| csv_field(&c.name))
+        .collect();
     s.push_str(&header.join(","));
     s.push('\n');
     for r in &table.rows {
@@ -276,7 +302,12 @@ fn read_csv(text: &str, path: &Path) -> Result<Table, SweepError> {
         return Err(bad("empty file".into()));
     };
     if let Some(i) = body.iter().position(|r| r.len() != head.len()) {
-        return Err(bad(format!("row {} has {} fields for {} columns", i + 2, body[i].len(), head.len())));
+        return Err(bad(format!(
+            "row {} has {} fields for {} columns",
+            i + 2,
+            body[i].len(),
+            head.len()
+        )));
     }
     let key_types = [
         ("case", ColumnType::Int),
@@ -304,7 +335,10 @@ fn read_csv(text: &str, path: &Path) -> Result<Table, SweepError> {
                 };
             }
             let values = body.iter().map(|r| r[i].as_str()).filter(|s| !s.is_empty());
-            let ty = if values.clone().all(|s| s.parse::<f64>().is_ok_and(f64::is_finite)) {
+            let ty = if values
+                .clone()
+                .all(|s| s.parse::<f64>().is_ok_and(f64::is_finite))
+            {
                 ColumnType::Float
             } else if values.clone().all(|s| s == "true" || s == "false") {
                 ColumnType::Bool
@@ -323,7 +357,14 @@ fn read_csv(text: &str, path: &Path) -> Result<Table, SweepError> {
     for (ri, r) in body.iter().enumerate() {
         let mut row = Vec::with_capacity(r.len());
         for (s, c) in r.iter().zip(&columns) {
-            let bad_cell = || bad(format!("row {}, column `{}`: `{s}` is not {:?}", ri + 2, c.name, c.ty));
+            let bad_cell = || {
+                bad(format!(
+                    "row {}, column `{}`: `{s}` is not {:?}",
+                    ri + 2,
+                    c.name,
+                    c.ty
+                ))
+            };
             row.push(if s.is_empty() && c.ty != ColumnType::Text {
                 Cell::Null
             } else {

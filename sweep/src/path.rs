@@ -99,6 +99,9 @@ impl FieldPath {
                     .find(']')
                     .ok_or_else(|| err("`[` without its `]`".into()))?;
                 let inner = after[..close].trim();
+                if inner.contains('[') {
+                    return Err(err(format!("`[{inner}]`: a `[` without its `]`")));
+                }
                 rest = &after[close + 1..];
                 if let Some((k, v)) = inner.split_once('=') {
                     let (k, v) = (k.trim(), v.trim().trim_matches('"'));
@@ -194,7 +197,11 @@ impl FieldPath {
     ///
     /// Returns the prefix of the path that did not exist before and was created (`None`
     /// when the path existed); see the module docs for what may be created.
-    pub fn set(&self, root: &mut toml::Table, new: toml::Value) -> Result<Option<String>, PathError> {
+    pub fn set(
+        &self,
+        root: &mut toml::Table,
+        new: toml::Value,
+    ) -> Result<Option<String>, PathError> {
         let mut created: Option<String> = None;
         let mut here = String::new();
         set_in_table(root, &self.steps, new, &mut here, &mut created, &self.text)?;
@@ -336,7 +343,9 @@ fn set_in_value(
         (Step::Select { key, value: want }, toml::Value::Array(a)) => {
             let at = here.clone();
             push_step(here, &steps[0]);
-            let hits: Vec<usize> = (0..a.len()).filter(|&j| selects(&a[j], key, want)).collect();
+            let hits: Vec<usize> = (0..a.len())
+                .filter(|&j| selects(&a[j], key, want))
+                .collect();
             match hits.as_slice() {
                 [j] => finish_or_descend(&mut a[*j], &steps[1..], new, here, created, path),
                 [] => {
@@ -442,7 +451,17 @@ waypoints = [[8.0, 15.0, 3.0], [8.0, 22.0, 3.0]]
         );
         let q = FieldPath::parse("\"a.b\".c").unwrap();
         assert_eq!(q.steps(), &[Step::Key("a.b".into()), Step::Key("c".into())]);
-        for bad in ["", "a.", ".a", "a[", "a[x]", "a[=3]", "a b", "a..b"] {
+        for bad in [
+            "",
+            "a.",
+            ".a",
+            "a[",
+            "a[x]",
+            "a[=3]",
+            "a b",
+            "a..b",
+            "a[k=v.b[0]",
+        ] {
             assert!(
                 matches!(FieldPath::parse(bad), Err(PathError::Syntax { .. })),
                 "{bad:?} parsed"
@@ -507,6 +526,10 @@ waypoints = [[8.0, 15.0, 3.0], [8.0, 22.0, 3.0]]
         let p = FieldPath::parse("obstacles[name=O2].motion.velocity[1]").unwrap();
         assert_eq!(p.get(&w), Some(&toml::Value::Float(0.5)));
         assert_eq!(FieldPath::parse("planner.k_ext").unwrap().get(&w), None);
-        assert!(FieldPath::parse("world.seed").unwrap().is_keys(&["world", "seed"]));
+        assert!(
+            FieldPath::parse("world.seed")
+                .unwrap()
+                .is_keys(&["world", "seed"])
+        );
     }
 }

@@ -91,7 +91,8 @@ impl Shard {
                 )));
             }
             return Shard::new(
-                u32::try_from(off / step).map_err(|_| ShardError("shard index too large".into()))?,
+                u32::try_from(off / step)
+                    .map_err(|_| ShardError("shard index too large".into()))?,
                 u32::try_from(count).map_err(|_| ShardError("shard count too large".into()))?,
             );
         }
@@ -105,8 +106,10 @@ impl Shard {
                 })?,
             };
             return Shard::new(
-                u32::try_from(k).map_err(|_| ShardError(format!("JOB_COMPLETION_INDEX={k} is out of range")))?,
-                u32::try_from(n).map_err(|_| ShardError(format!("shard count {n} is out of range")))?,
+                u32::try_from(k)
+                    .map_err(|_| ShardError(format!("JOB_COMPLETION_INDEX={k} is out of range")))?,
+                u32::try_from(n)
+                    .map_err(|_| ShardError(format!("shard count {n} is out of range")))?,
             );
         }
         Ok(Shard::WHOLE)
@@ -136,7 +139,11 @@ mod tests {
     use super::*;
 
     fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
-        move |k| vars.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+        move |k| {
+            vars.iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| v.to_string())
+        }
     }
 
     #[test]
@@ -145,7 +152,10 @@ mod tests {
         for bad in ["4/4", "1/0", "x/2", "3", "-1/2"] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
-        assert_eq!(Shard::new(3, 12).unwrap().file_name(), "shard-03-of-12.json");
+        assert_eq!(
+            Shard::new(3, 12).unwrap().file_name(),
+            "shard-03-of-12.json"
+        );
     }
 
     #[test]
@@ -164,7 +174,10 @@ mod tests {
             ("SLURM_ARRAY_TASK_MAX", "4"),
             ("SLURM_ARRAY_TASK_COUNT", "4"),
         ];
-        assert_eq!(Shard::from_env(env(&e), None), Ok(Shard { index: 2, count: 4 }));
+        assert_eq!(
+            Shard::from_env(env(&e), None),
+            Ok(Shard { index: 2, count: 4 })
+        );
         let e = [
             ("SLURM_ARRAY_TASK_ID", "14"),
             ("SLURM_ARRAY_TASK_MIN", "10"),
@@ -172,7 +185,10 @@ mod tests {
             ("SLURM_ARRAY_TASK_STEP", "2"),
             ("SLURM_ARRAY_TASK_COUNT", "4"),
         ];
-        assert_eq!(Shard::from_env(env(&e), None), Ok(Shard { index: 2, count: 4 }));
+        assert_eq!(
+            Shard::from_env(env(&e), None),
+            Ok(Shard { index: 2, count: 4 })
+        );
         // `--array=1,5,9`: not a range.
         let e = [
             ("SLURM_ARRAY_TASK_ID", "5"),
@@ -187,9 +203,15 @@ mod tests {
     fn kubernetes_needs_a_count() {
         let e = [("JOB_COMPLETION_INDEX", "1")];
         assert!(Shard::from_env(env(&e), None).is_err());
-        assert_eq!(Shard::from_env(env(&e), Some(3)), Ok(Shard { index: 1, count: 3 }));
+        assert_eq!(
+            Shard::from_env(env(&e), Some(3)),
+            Ok(Shard { index: 1, count: 3 })
+        );
         let e = [("JOB_COMPLETION_INDEX", "1"), ("SEABAND_SHARD_COUNT", "2")];
-        assert_eq!(Shard::from_env(env(&e), None), Ok(Shard { index: 1, count: 2 }));
+        assert_eq!(
+            Shard::from_env(env(&e), None),
+            Ok(Shard { index: 1, count: 2 })
+        );
         let e = [("JOB_COMPLETION_INDEX", "2"), ("SEABAND_SHARD_COUNT", "2")];
         assert!(Shard::from_env(env(&e), None).is_err());
         assert_eq!(Shard::from_env(env(&[]), None), Ok(Shard::WHOLE));

@@ -183,11 +183,13 @@ pub fn run_shard(
 }
 
 fn count_status(t: &Table, status: &str) -> usize {
-    t.column("status")
-        .map_or(0, |c| c.iter().filter(|x| x.as_str() == Some(status)).count())
+    t.column("status").map_or(0, |c| {
+        c.iter().filter(|x| x.as_str() == Some(status)).count()
+    })
 }
 
 fn count_passed(t: &Table) -> usize {
-    t.column("passed")
-        .map_or(0, |c| c.iter().filter(|x| x.as_bool() == Some(true)).count())
+    t.column("passed").map_or(0, |c| {
+        c.iter().filter(|x| x.as_bool() == Some(true)).count()
+    })
 }

@@ -362,7 +362,12 @@ impl Spec {
             let fp = match FieldPath::parse(a.path.get_ref()) {
                 Ok(fp) => fp,
                 Err(e) => {
-                    errs.push(at(Some(a.path.span()), &format!("{field}.path"), e.to_string(), None));
+                    errs.push(at(
+                        Some(a.path.span()),
+                        &format!("{field}.path"),
+                        e.to_string(),
+                        None,
+                    ));
                     continue;
                 }
             };
@@ -417,7 +422,12 @@ impl Spec {
                 (Some(v), None) => {
                     let vs = v.get_ref();
                     if vs.is_empty() {
-                        errs.push(at(Some(v.span()), &format!("{field}.values"), "no values".into(), None));
+                        errs.push(at(
+                            Some(v.span()),
+                            &format!("{field}.values"),
+                            "no values".into(),
+                            None,
+                        ));
                     }
                     let mut seen = BTreeSet::new();
                     for x in vs {
@@ -464,9 +474,7 @@ impl Spec {
                 span: a.path.span(),
             });
         }
-        let random = axes
-            .iter()
-            .any(|a| matches!(a.values, AxisValues::Uniform { .. }));
+        let random = file.axis.iter().any(|a| a.uniform.is_some());
         if random && draws == 0 {
             errs.push(at(
                 file.sweep.draws.as_ref().map(|d| d.span()).or(Some(0..0)),
@@ -524,7 +532,10 @@ impl Spec {
                             format!("no axis is named `{n}`"),
                             Some(&format!(
                                 "the axes are: {}",
-                                axes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+                                axes.iter()
+                                    .map(|a| a.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
                             )),
                         ));
                     }
@@ -543,7 +554,13 @@ impl Spec {
                 .unwrap_or_else(|| "sweep".into())
         });
         let canonical = Canonical {
-            worlds: file.sweep.worlds.get_ref().iter().map(|w| w.get_ref().as_str()).collect(),
+            worlds: file
+                .sweep
+                .worlds
+                .get_ref()
+                .iter()
+                .map(|w| w.get_ref().as_str())
+                .collect(),
             set: set.iter().map(|(p, v)| (p.as_str(), v)).collect(),
             axes: axes
                 .iter()
@@ -553,9 +570,8 @@ impl Spec {
             draws,
             metrics: metrics.iter().map(Metric::name).collect(),
         };
-        let canonical = serde_json::to_string(&canonical).map_err(|e| {
-            SweepError::Spec(SpecErrors(vec![at(None, "", e.to_string(), None)]))
-        })?;
+        let canonical = serde_json::to_string(&canonical)
+            .map_err(|e| SweepError::Spec(SpecErrors(vec![at(None, "", e.to_string(), None)])))?;
         let keyed: Vec<(&str, &[u8])> = worlds
             .iter()
             .zip(&world_bytes)
@@ -616,7 +632,12 @@ impl Spec {
                     Ok(Some(c)) => created.push((c, a.span.clone(), format!("axis[{i}].path"))),
                     Ok(None) => {}
                     Err(e) => {
-                        errs.push(self.world_error(a.span.clone(), &format!("axis[{i}].path"), wi, &e));
+                        errs.push(self.world_error(
+                            a.span.clone(),
+                            &format!("axis[{i}].path"),
+                            wi,
+                            &e,
+                        ));
                         bad = true;
                     }
                 }
@@ -665,7 +686,12 @@ impl Spec {
                 for v in others {
                     let mut t = base.clone();
                     if let Err(e) = a.path.set(&mut t, v.clone()) {
-                        errs.push(self.world_error(a.span.clone(), &format!("axis[{i}].path"), wi, &e));
+                        errs.push(self.world_error(
+                            a.span.clone(),
+                            &format!("axis[{i}].path"),
+                            wi,
+                            &e,
+                        ));
                         break;
                     }
                     if let Err(m) = runner.check(&t, &w.path) {
@@ -693,7 +719,13 @@ impl Spec {
         }
     }
 
-    fn world_error(&self, span: Range<usize>, field: &str, world: usize, e: &PathError) -> SpecDiagnostic {
+    fn world_error(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        world: usize,
+        e: &PathError,
+    ) -> SpecDiagnostic {
         let w = &self.worlds[world];
         SpecDiagnostic::at(
             &self.path,

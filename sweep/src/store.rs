@@ -101,8 +101,14 @@ fn row_from_json(meta: &TableMeta, v: &[serde_json::Value]) -> Result<Vec<Cell>,
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced,
 /// then renamed over `path`.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
     let result = (|| {
         let mut f = File::create(&tmp).map_err(io(&tmp))?;
@@ -160,7 +166,10 @@ impl ShardFile {
         let whole: WholeFile = serde_json::from_str(&text)
             .map_err(|e| bad(path, format!("not a seaband sweep shard file: {e}")))?;
         if whole.format != SHARD_FORMAT {
-            return Err(bad(path, format!("format `{}`, expected `{SHARD_FORMAT}`", whole.format)));
+            return Err(bad(
+                path,
+                format!("format `{}`, expected `{SHARD_FORMAT}`", whole.format),
+            ));
         }
         let shard: Shard = whole.shard.parse().map_err(|e| bad(path, format!("{e}")))?;
         let rows = whole
@@ -181,12 +190,18 @@ impl ShardFile {
         let f = File::open(path).map_err(io(path))?;
         let mut line = String::new();
         BufReader::new(f).read_line(&mut line).map_err(io(path))?;
-        let head = line.trim_end().strip_suffix("\"rows\":[").unwrap_or(line.trim_end());
+        let head = line
+            .trim_end()
+            .strip_suffix("\"rows\":[")
+            .unwrap_or(line.trim_end());
         let head = format!("{}}}", head.trim_end_matches(','));
         let h: Header = serde_json::from_str(&head)
             .map_err(|e| bad(path, format!("not a seaband sweep shard file: {e}")))?;
         if h.format != SHARD_FORMAT {
-            return Err(bad(path, format!("format `{}`, expected `{SHARD_FORMAT}`", h.format)));
+            return Err(bad(
+                path,
+                format!("format `{}`, expected `{SHARD_FORMAT}`", h.format),
+            ));
         }
         let shard = h.shard.parse().map_err(|e| bad(path, format!("{e}")))?;
         Ok((shard, h.meta))
@@ -198,7 +213,10 @@ pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
     let mut out = Vec::new();
     for e in fs::read_dir(dir).map_err(io(dir))? {
         let p = e.map_err(io(dir))?.path();
-        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         if name.starts_with("shard-") && name.ends_with(".json") {
             out.push(p);
         }
@@ -223,7 +241,11 @@ impl Journal {
     /// Opens the journal of `shard` for `meta`'s spec, returning the rows it already
     /// holds. A journal of another spec is started afresh; a torn last line (the
     /// process was killed while writing it) is dropped.
-    pub fn open(dir: &Path, shard: Shard, meta: &TableMeta) -> Result<(Journal, Vec<Vec<Cell>>), SweepError> {
+    pub fn open(
+        dir: &Path,
+        shard: Shard,
+        meta: &TableMeta,
+    ) -> Result<(Journal, Vec<Vec<Cell>>), SweepError> {
         let path = Self::path_in(dir, shard);
         let mut rows = Vec::new();
         let mut keep = false;
@@ -241,7 +263,9 @@ impl Journal {
                     let Ok(v) = serde_json::from_str::<Vec<serde_json::Value>>(&line) else {
                         break;
                     };
-                    let Ok(row) = row_from_json(meta, &v) else { break };
+                    let Ok(row) = row_from_json(meta, &v) else {
+                        break;
+                    };
                     rows.push(row);
                 }
             }
@@ -254,10 +278,14 @@ impl Journal {
                 text.push('\n');
             }
             write_atomically(&path, text.as_bytes())?;
-            OpenOptions::new().append(true).open(&path).map_err(io(&path))?
+            OpenOptions::new()
+                .append(true)
+                .open(&path)
+                .map_err(io(&path))?
         } else {
             let mut f = File::create(&path).map_err(io(&path))?;
-            f.write_all(journal_header(shard, meta)?.as_bytes()).map_err(io(&path))?;
+            f.write_all(journal_header(shard, meta)?.as_bytes())
+                .map_err(io(&path))?;
             f
         };
         Ok((Journal { path, file }, rows))
@@ -267,7 +295,9 @@ impl Journal {
     pub fn append(&mut self, row: &[Cell]) -> Result<(), SweepError> {
         let mut line = row_json(row);
         line.push('\n');
-        self.file.write_all(line.as_bytes()).map_err(io(&self.path))?;
+        self.file
+            .write_all(line.as_bytes())
+            .map_err(io(&self.path))?;
         self.file.flush().map_err(io(&self.path))
     }
 

@@ -53,7 +53,10 @@ fn esc(s: &str) -> String {
 
 /// Quotes `s` for a POSIX shell when it needs it.
 fn shell_quote(s: &str) -> String {
-    if !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-=:+,".contains(c)) {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-=:+,".contains(c))
+    {
         s.to_string()
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
@@ -63,7 +66,11 @@ fn shell_quote(s: &str) -> String {
 /// The command that replays case `case_id` of the spec at `spec` in the Rerun viewer.
 pub fn replay_command(spec: &str, case_id: &str, spec_hash: &str) -> String {
     let spec = if spec.is_empty() { "SPEC.toml" } else { spec };
-    let mut s = format!("seaband sweep replay {} {}", shell_quote(spec), shell_quote(case_id));
+    let mut s = format!(
+        "seaband sweep replay {} {}",
+        shell_quote(spec),
+        shell_quote(case_id)
+    );
     if spec_hash.len() >= 12 {
         s.push_str(&format!(" --hash {}", &spec_hash[..12]));
     }
@@ -73,7 +80,13 @@ pub fn replay_command(spec: &str, case_id: &str, spec_hash: &str) -> String {
 
 fn slug(s: &str) -> String {
     s.chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
         .collect::<String>()
         .split('-')
         .filter(|p| !p.is_empty())
@@ -102,19 +115,33 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
     let meta = &table.meta;
     let spec = options.spec.clone().unwrap_or_else(|| meta.spec.clone());
     let n = table.rows.len();
-    let succeeded = table.rows.iter().filter(|r| stats::success(table, r)).count();
-    let errors = table
-        .column("status")
-        .map_or(0, |c| c.iter().filter(|x| x.as_str() == Some("error")).count());
+    let succeeded = table
+        .rows
+        .iter()
+        .filter(|r| stats::success(table, r))
+        .count();
+    let errors = table.column("status").map_or(0, |c| {
+        c.iter().filter(|x| x.as_str() == Some("error")).count()
+    });
     let total = Rate { n, k: succeeded };
 
     let mut plots: Vec<(String, String, String)> = Vec::new(); // (file, title, svg)
     let mut md = String::new();
-    let _ = writeln!(md, "**{}**: {} cases, {} succeeded, {} failed, {} with an error; success rate {}.\n",
-        meta.sweep, n, succeeded, n - succeeded - errors, errors, pct(&total));
+    let _ = writeln!(
+        md,
+        "**{}**: {} cases, {} succeeded, {} failed, {} with an error; success rate {}.\n",
+        meta.sweep,
+        n,
+        succeeded,
+        n - succeeded - errors,
+        errors,
+        pct(&total)
+    );
 
     // Per axis.
-    let axes: Vec<usize> = (0..meta.columns.len()).filter(|&i| meta.columns[i].role == Role::Axis).collect();
+    let axes: Vec<usize> = (0..meta.columns.len())
+        .filter(|&i| meta.columns[i].role == Role::Axis)
+        .collect();
     let mut axis_tables = String::new();
     for &a in &axes {
         let g = stats::groups(table, a);
@@ -126,10 +153,19 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
             plots::success_per_value(&g, &r)?,
         ));
         let _ = writeln!(md, "| {name} | success rate (95 % interval) |\n|---|---|");
-        let _ = writeln!(axis_tables, "<table><tr><th>{}</th><th>success rate (95 % interval)</th></tr>", esc(name));
+        let _ = writeln!(
+            axis_tables,
+            "<table><tr><th>{}</th><th>success rate (95 % interval)</th></tr>",
+            esc(name)
+        );
         for (l, x) in g.labels.iter().zip(&r) {
             let _ = writeln!(md, "| {l} | {} |", pct(x));
-            let _ = writeln!(axis_tables, "<tr><td>{}</td><td>{}</td></tr>", esc(l), pct(x));
+            let _ = writeln!(
+                axis_tables,
+                "<tr><td>{}</td><td>{}</td></tr>",
+                esc(l),
+                pct(x)
+            );
         }
         md.push('\n');
         axis_tables.push_str("</table>\n");
@@ -151,17 +187,40 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
     }
 
     // Distributions.
-    let mut dist_md = String::from("| metric | cases | min | 5 % | median | 95 % | max |\n|---|---|---|---|---|---|---|\n");
+    let mut dist_md = String::from(
+        "| metric | cases | min | 5 % | median | 95 % | max |\n|---|---|---|---|---|---|---|\n",
+    );
     for (col, title, desc) in [
-        ("min_clearance_m", "Smallest clearance to any obstacle", "min clearance (m)"),
-        ("time_to_goal_s", "Time to goal (cases that reached it)", "time to goal (s)"),
+        (
+            "min_clearance_m",
+            "Smallest clearance to any obstacle",
+            "min clearance (m)",
+        ),
+        (
+            "time_to_goal_s",
+            "Time to goal (cases that reached it)",
+            "time to goal (s)",
+        ),
     ] {
         if let Some((ok, bad)) = stats::split_values(table, col) {
-            plots.push((format!("distribution-{}.svg", slug(col)), title.into(), plots::histogram(title, desc, &ok, &bad)?));
+            plots.push((
+                format!("distribution-{}.svg", slug(col)),
+                title.into(),
+                plots::histogram(title, desc, &ok, &bad)?,
+            ));
             let mut all: Vec<f64> = ok.iter().chain(&bad).copied().collect();
             all.sort_by(f64::total_cmp);
             let q = |p| fmt_opt(stats::quantile(&all, p), "");
-            let _ = writeln!(dist_md, "| {col} | {} | {} | {} | {} | {} | {} |", all.len(), q(0.0), q(0.05), q(0.5), q(0.95), q(1.0));
+            let _ = writeln!(
+                dist_md,
+                "| {col} | {} | {} | {} | {} | {} | {} |",
+                all.len(),
+                q(0.0),
+                q(0.05),
+                q(0.5),
+                q(0.95),
+                q(1.0)
+            );
         }
     }
     md.push_str(&dist_md);
@@ -172,12 +231,22 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
     let worst = stats::worst(table, worst_n);
     let col = |name: &str| meta.column(name);
     let (c_id, c_status, c_err, c_fail, c_clear, c_time, c_seed) = (
-        col("case_id"), col("status"), col("error"), col("failed_expectations"),
-        col("min_clearance_m"), col("time_to_goal_s"), col("seed"),
+        col("case_id"),
+        col("status"),
+        col("error"),
+        col("failed_expectations"),
+        col("min_clearance_m"),
+        col("time_to_goal_s"),
+        col("seed"),
     );
     let cell = |r: &[crate::Cell], c: Option<usize>| c.map(|i| r[i].label()).unwrap_or_default();
-    let mut worst_html = String::from("<table class=\"worst\"><tr><th>case</th><th>outcome</th><th>min clearance (m)</th><th>time to goal (s)</th><th>seed</th><th>replay</th></tr>\n");
-    let _ = writeln!(md, "Worst cases:\n\n| case | outcome | min clearance (m) | time to goal (s) | replay |\n|---|---|---|---|---|");
+    let mut worst_html = String::from(
+        "<table class=\"worst\"><tr><th>case</th><th>outcome</th><th>min clearance (m)</th><th>time to goal (s)</th><th>seed</th><th>replay</th></tr>\n",
+    );
+    let _ = writeln!(
+        md,
+        "Worst cases:\n\n| case | outcome | min clearance (m) | time to goal (s) | replay |\n|---|---|---|---|---|"
+    );
     for &i in &worst {
         let r = &table.rows[i];
         let id = cell(r, c_id);
@@ -187,16 +256,30 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
             "passed".into()
         } else {
             let f = cell(r, c_fail);
-            if f.is_empty() { "failed".into() } else { format!("failed: {f}") }
+            if f.is_empty() {
+                "failed".into()
+            } else {
+                format!("failed: {f}")
+            }
         };
         let cmd = replay_command(&spec, &id, &meta.spec_hash);
         let _ = writeln!(
             worst_html,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><code class=\"cmd\">{}</code></td></tr>",
-            esc(&id), esc(&outcome), esc(&cell(r, c_clear)), esc(&cell(r, c_time)), esc(&cell(r, c_seed)), esc(&cmd)
+            esc(&id),
+            esc(&outcome),
+            esc(&cell(r, c_clear)),
+            esc(&cell(r, c_time)),
+            esc(&cell(r, c_seed)),
+            esc(&cmd)
         );
         let one_line = outcome.replace('\n', " ").replace('|', "\\|");
-        let _ = writeln!(md, "| `{id}` | {one_line} | {} | {} | `{cmd}` |", cell(r, c_clear), cell(r, c_time));
+        let _ = writeln!(
+            md,
+            "| `{id}` | {one_line} | {} | {} | `{cmd}` |",
+            cell(r, c_clear),
+            cell(r, c_time)
+        );
     }
     worst_html.push_str("</table>\n");
 
@@ -206,7 +289,9 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
     let _ = write!(
         html,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>{}</style></head>\n<body data-plots-expected=\"{}\">\n",
-        esc(&title), CSS, plots.len()
+        esc(&title),
+        CSS,
+        plots.len()
     );
     let _ = writeln!(html, "<h1>{}</h1>", esc(&title));
     if !meta.description.is_empty() {
@@ -217,13 +302,29 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
         "<table class=\"summary\"><tr><th>spec</th><td><code>{}</code></td></tr><tr><th>spec hash</th><td><code>{}</code></td></tr>\
          <tr><th>cases</th><td>{n} (of {} in the sweep)</td></tr><tr><th>succeeded</th><td>{}</td></tr>\
          <tr><th>failed</th><td>{}</td></tr><tr><th>error</th><td>{errors}</td></tr></table>",
-        esc(if spec.is_empty() { "(unknown: a CSV table)" } else { &spec }),
-        esc(if meta.spec_hash.is_empty() { "–" } else { &meta.spec_hash }),
-        meta.cases_total, pct(&total), n - succeeded - errors,
+        esc(if spec.is_empty() {
+            "(unknown: a CSV table)"
+        } else {
+            &spec
+        }),
+        esc(if meta.spec_hash.is_empty() {
+            "–"
+        } else {
+            &meta.spec_hash
+        }),
+        meta.cases_total,
+        pct(&total),
+        n - succeeded - errors,
     );
     html.push_str("<p class=\"note\">A case succeeds when it ran and every expectation of its world held; a case that stopped with an error counts as a failure. Intervals are 95 % Wilson score intervals.</p>\n");
     let figure = |html: &mut String, p: &(String, String, String)| {
-        let _ = writeln!(html, "<figure class=\"plot\" id=\"{}\">{}<figcaption>{}</figcaption></figure>", esc(&p.0), p.2, esc(&p.1));
+        let _ = writeln!(
+            html,
+            "<figure class=\"plot\" id=\"{}\">{}<figcaption>{}</figcaption></figure>",
+            esc(&p.0),
+            p.2,
+            esc(&p.1)
+        );
     };
     html.push_str("<h2>Success rate per axis value</h2>\n<div class=\"row\">\n");
     for p in plots.iter().filter(|p| p.0.starts_with("success-per-")) {
@@ -244,7 +345,11 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
         figure(&mut html, p);
     }
     html.push_str("</div>\n");
-    let _ = writeln!(html, "<h2>Worst {} cases</h2>\n<p>Errors first, then failures, by smallest clearance. Each line replays its case in the Rerun viewer.</p>", worst.len());
+    let _ = writeln!(
+        html,
+        "<h2>Worst {} cases</h2>\n<p>Errors first, then failures, by smallest clearance. Each line replays its case in the Rerun viewer.</p>",
+        worst.len()
+    );
     html.push_str(&worst_html);
     html.push_str(SCRIPT);
     html.push_str("</body></html>\n");
@@ -282,7 +387,11 @@ fn markdown_grid(gx: &Groups, gy: &Groups, r: &[Vec<Rate>]) -> String {
 
 /// Draws the report of `table` and writes it to `out` (and the plots to
 /// `options.svg_dir`, if given).
-pub fn write_report(table: &Table, out: &Path, options: &ReportOptions) -> Result<Report, SweepError> {
+pub fn write_report(
+    table: &Table,
+    out: &Path,
+    options: &ReportOptions,
+) -> Result<Report, SweepError> {
     let report = render(table, options)?;
     let io = |path: &Path| {
         let path = path.to_path_buf();

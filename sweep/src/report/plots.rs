@@ -18,7 +18,9 @@ fn err(e: impl std::fmt::Display) -> SweepError {
     SweepError::Report(e.to_string())
 }
 
-fn svg(draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), SweepError>) -> Result<String, SweepError> {
+fn svg(
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), SweepError>,
+) -> Result<String, SweepError> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (W, H)).into_drawing_area();
@@ -31,7 +33,9 @@ fn svg(draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), Swee
 
 fn label_at(labels: &[String], v: &SegmentValue<usize>) -> String {
     match v {
-        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => labels.get(*i).cloned().unwrap_or_default(),
+        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+            labels.get(*i).cloned().unwrap_or_default()
+        }
         SegmentValue::Last => String::new(),
     }
 }
@@ -61,7 +65,10 @@ pub fn success_per_value(g: &Groups, rates: &[Rate]) -> Result<String, SweepErro
         chart
             .draw_series(rates.iter().enumerate().map(|(i, r)| {
                 let mut bar = Rectangle::new(
-                    [(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), r.value())],
+                    [
+                        (SegmentValue::Exact(i), 0.0),
+                        (SegmentValue::Exact(i + 1), r.value()),
+                    ],
                     BAR.mix(0.8).filled(),
                 );
                 bar.set_margin(0, 0, 8, 8);
@@ -72,12 +79,18 @@ pub fn success_per_value(g: &Groups, rates: &[Rate]) -> Result<String, SweepErro
             .draw_series(rates.iter().enumerate().map(|(i, r)| {
                 let (lo, hi) = r.wilson();
                 PathElement::new(
-                    vec![(SegmentValue::CenterOf(i), lo), (SegmentValue::CenterOf(i), hi)],
+                    vec![
+                        (SegmentValue::CenterOf(i), lo),
+                        (SegmentValue::CenterOf(i), hi),
+                    ],
                     BLACK.stroke_width(2),
                 )
             }))
             .map_err(err)?;
-        let font = (FONT, 12).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Bottom));
+        let font = (FONT, 12)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Bottom));
         chart
             .draw_series(rates.iter().enumerate().map(|(i, r)| {
                 Text::new(
@@ -100,9 +113,17 @@ fn rate_color(p: f64) -> RGBColor {
             (a.2 + (b.2 - a.2) * t) as u8,
         )
     };
-    let (r, y, g) = ((198.0, 40.0, 40.0), (240.0, 180.0, 50.0), (46.0, 125.0, 50.0));
+    let (r, y, g) = (
+        (198.0, 40.0, 40.0),
+        (240.0, 180.0, 50.0),
+        (46.0, 125.0, 50.0),
+    );
     let p = p.clamp(0.0, 1.0);
-    if p < 0.5 { lerp(r, y, p * 2.0) } else { lerp(y, g, (p - 0.5) * 2.0) }
+    if p < 0.5 {
+        lerp(r, y, p * 2.0)
+    } else {
+        lerp(y, g, (p - 0.5) * 2.0)
+    }
 }
 
 /// Success rate over two axes: one cell per pair of values, coloured red (0 %) to green
@@ -111,7 +132,10 @@ pub fn heatmap(gx: &Groups, gy: &Groups, rates: &[Vec<Rate>]) -> Result<String, 
     svg(|root| {
         let (kx, ky) = (gx.labels.len().max(1), gy.labels.len().max(1));
         let mut chart = ChartBuilder::on(root)
-            .caption(format!("success rate over {} × {}", gx.axis, gy.axis), (FONT, 18))
+            .caption(
+                format!("success rate over {} × {}", gx.axis, gy.axis),
+                (FONT, 18),
+            )
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(72)
@@ -135,7 +159,11 @@ pub fn heatmap(gx: &Groups, gy: &Groups, rates: &[Vec<Rate>]) -> Result<String, 
             .collect();
         chart
             .draw_series(cells.iter().map(|&(i, j, r)| {
-                let color = if r.n == 0 { RGBColor(230, 230, 230) } else { rate_color(r.value()) };
+                let color = if r.n == 0 {
+                    RGBColor(230, 230, 230)
+                } else {
+                    rate_color(r.value())
+                };
                 let mut cell = Rectangle::new(
                     [
                         (SegmentValue::Exact(i), SegmentValue::Exact(j)),
@@ -147,7 +175,10 @@ pub fn heatmap(gx: &Groups, gy: &Groups, rates: &[Vec<Rate>]) -> Result<String, 
                 cell
             }))
             .map_err(err)?;
-        let font = (FONT, 13).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center));
+        let font = (FONT, 13)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
         chart
             .draw_series(cells.iter().filter(|c| c.2.n > 0).map(|&(i, j, r)| {
                 Text::new(
@@ -164,10 +195,17 @@ pub fn heatmap(gx: &Groups, gy: &Groups, rates: &[Vec<Rate>]) -> Result<String, 
 /// A histogram of `ok` (successful cases, green) stacked under `bad` (failures, red).
 pub fn histogram(title: &str, x_desc: &str, ok: &[f64], bad: &[f64]) -> Result<String, SweepError> {
     svg(|root| {
-        let all: Vec<f64> = ok.iter().chain(bad).copied().filter(|x| x.is_finite()).collect();
+        let all: Vec<f64> = ok
+            .iter()
+            .chain(bad)
+            .copied()
+            .filter(|x| x.is_finite())
+            .collect();
         let (mut lo, mut hi) = all
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
         if all.is_empty() {
             (lo, hi) = (0.0, 1.0);
         }
@@ -185,7 +223,11 @@ pub fn histogram(title: &str, x_desc: &str, ok: &[f64], bad: &[f64]) -> Result<S
         for x in bad.iter().filter(|x| x.is_finite()) {
             c_bad[bin(*x)] += 1;
         }
-        let top = (0..bins).map(|b| c_ok[b] + c_bad[b]).max().unwrap_or(1).max(1);
+        let top = (0..bins)
+            .map(|b| c_ok[b] + c_bad[b])
+            .max()
+            .unwrap_or(1)
+            .max(1);
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, 18))
             .margin(12)
@@ -203,15 +245,20 @@ pub fn histogram(title: &str, x_desc: &str, ok: &[f64], bad: &[f64]) -> Result<S
             .map_err(err)?;
         let x0 = |b: usize| lo + w * b as f64;
         chart
-            .draw_series((0..bins).filter(|b| c_ok[*b] > 0).map(|b| {
-                Rectangle::new([(x0(b), 0), (x0(b + 1), c_ok[b])], OK.mix(0.85).filled())
-            }))
+            .draw_series(
+                (0..bins).filter(|b| c_ok[*b] > 0).map(|b| {
+                    Rectangle::new([(x0(b), 0), (x0(b + 1), c_ok[b])], OK.mix(0.85).filled())
+                }),
+            )
             .map_err(err)?
             .label(format!("succeeded ({})", ok.len()))
             .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], OK.filled()));
         chart
             .draw_series((0..bins).filter(|b| c_bad[*b] > 0).map(|b| {
-                Rectangle::new([(x0(b), c_ok[b]), (x0(b + 1), c_ok[b] + c_bad[b])], FAIL.mix(0.85).filled())
+                Rectangle::new(
+                    [(x0(b), c_ok[b]), (x0(b + 1), c_ok[b] + c_bad[b])],
+                    FAIL.mix(0.85).filled(),
+                )
             }))
             .map_err(err)?
             .label(format!("failed ({})", bad.len()))

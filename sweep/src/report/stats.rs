@@ -13,8 +13,14 @@ pub const BINS: usize = 8;
 
 /// Whether row `r` of `t` succeeded.
 pub fn success(t: &Table, r: &[Cell]) -> bool {
-    let ok = t.meta.column("status").is_some_and(|i| r[i].as_str() == Some("ok"));
-    let passed = t.meta.column("passed").is_some_and(|i| r[i].as_bool() == Some(true));
+    let ok = t
+        .meta
+        .column("status")
+        .is_some_and(|i| r[i].as_str() == Some("ok"));
+    let passed = t
+        .meta
+        .column("passed")
+        .is_some_and(|i| r[i].as_bool() == Some(true));
     ok && passed
 }
 
@@ -30,7 +36,11 @@ pub struct Rate {
 impl Rate {
     /// `k / n` (0 for no cases).
     pub fn value(&self) -> f64 {
-        if self.n == 0 { 0.0 } else { self.k as f64 / self.n as f64 }
+        if self.n == 0 {
+            0.0
+        } else {
+            self.k as f64 / self.n as f64
+        }
     }
 
     /// The Wilson score interval at z = 1.96: `(p̂ + z²/2n ± z √(p̂(1−p̂)/n + z²/4n²)) / (1 + z²/n)`.
@@ -81,12 +91,16 @@ pub fn groups(t: &Table, col: usize) -> Groups {
             let (lo, hi) = (xs[0], xs[xs.len() - 1]);
             let w = (hi - lo) / BINS as f64;
             labels = (0..BINS)
-                .map(|b| format!("{}–{}", short(lo + w * b as f64), short(lo + w * (b + 1) as f64)))
+                .map(|b| {
+                    format!(
+                        "{}–{}",
+                        short(lo + w * b as f64),
+                        short(lo + w * (b + 1) as f64)
+                    )
+                })
                 .collect();
             for (i, x) in cells.iter().enumerate() {
-                of_row[i] = x
-                    .as_f64()
-                    .map(|v| (((v - lo) / w) as usize).min(BINS - 1));
+                of_row[i] = x.as_f64().map(|v| (((v - lo) / w) as usize).min(BINS - 1));
             }
         }
     } else {
@@ -165,7 +179,11 @@ pub fn split_values(t: &Table, name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
     let (mut ok, mut bad) = (Vec::new(), Vec::new());
     for r in &t.rows {
         if let Some(x) = r[i].as_f64() {
-            if success(t, r) { ok.push(x) } else { bad.push(x) }
+            if success(t, r) {
+                ok.push(x)
+            } else {
+                bad.push(x)
+            }
         }
     }
     Some((ok, bad))

@@ -155,7 +155,8 @@ fn simulate(
 ) -> Result<Option<Simulated>, String> {
     let text = toml::to_string(world).map_err(|e| format!("cannot write the case world: {e}"))?;
     let context = "in the case's world (overrides applied; lines refer to it, see `seaband sweep replay --print-world`)";
-    let loaded = seaband_sim::scenario::parse_world(&text, source).map_err(|e| format!("{e}\n{context}"))?;
+    let loaded =
+        seaband_sim::scenario::parse_world(&text, source).map_err(|e| format!("{e}\n{context}"))?;
     let built = seaband_sim::build::build(&loaded).map_err(|e| format!("{e}\n{context}"))?;
     if !run {
         return Ok(None);
@@ -186,9 +187,17 @@ fn metrics_of(out: &seaband_sim::gnc::RunOutput) -> CaseMetrics {
             .filter(|c| c.target != "seafloor" && c.target != "surface")
             .map(|c| c.min_m)
             .min_by(f64::total_cmp),
-        clearances: m.clearances.iter().map(|c| (c.target.clone(), c.min_m)).collect(),
+        clearances: m
+            .clearances
+            .iter()
+            .map(|c| (c.target.clone(), c.min_m))
+            .collect(),
         collisions: m.collisions.len() as u64,
-        waypoints_reached: m.waypoints.iter().filter(|w| w.reached_at_s.is_some()).count() as u64,
+        waypoints_reached: m
+            .waypoints
+            .iter()
+            .filter(|w| w.reached_at_s.is_some())
+            .count() as u64,
         path_length_m: m.path_length_m,
         simulated_s: m.duration_s,
         planner_blocked: m.planner.blocked,
@@ -256,7 +265,11 @@ fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
         shard,
         out_dir: out_dir.clone(),
         jobs: a.jobs.unwrap_or_else(seaband_sweep::default_jobs),
-        progress: if a.quiet { Progress::Off } else { Progress::Auto },
+        progress: if a.quiet {
+            Progress::Off
+        } else {
+            Progress::Auto
+        },
         force: a.force,
     };
     eprintln!(
@@ -364,7 +377,9 @@ fn report(a: ReportArgs) -> anyhow::Result<ExitCode> {
         seaband_sweep::read_table(&a.results)?
     };
     if table.meta.spec.is_empty() && a.spec.is_none() {
-        eprintln!("note: a CSV table does not record its spec; give --spec SPEC for the replay commands");
+        eprintln!(
+            "note: a CSV table does not record its spec; give --spec SPEC for the replay commands"
+        );
     }
     let options = seaband_sweep::HtmlOptions {
         spec: a.spec,
@@ -373,7 +388,8 @@ fn report(a: ReportArgs) -> anyhow::Result<ExitCode> {
     };
     let r = seaband_sweep::write_report(&table, &a.output, &options)?;
     if let Some(md) = &a.markdown {
-        std::fs::write(md, &r.markdown).with_context(|| format!("cannot write {}", md.display()))?;
+        std::fs::write(md, &r.markdown)
+            .with_context(|| format!("cannot write {}", md.display()))?;
     }
     println!(
         "report of {} cases with {} plots -> {}",
@@ -426,15 +442,22 @@ fn replay(a: ReplayArgs) -> anyhow::Result<ExitCode> {
         ));
         return Ok(ExitCode::SUCCESS);
     }
-    eprintln!("replaying case {} `{}` (seed {})", case.index, case.id, case.seed);
+    eprintln!(
+        "replaying case {} `{}` (seed {})",
+        case.index, case.id, case.seed
+    );
 
     #[cfg(feature = "rerun")]
     let target = a.rerun.clone().unwrap_or_else(|| {
-        seaband_sim::recording::RerunTarget::save_under(Path::new("runs"), &spec.worlds[case.world].key)
+        seaband_sim::recording::RerunTarget::save_under(
+            Path::new("runs"),
+            &spec.worlds[case.world].key,
+        )
     });
     #[cfg(feature = "rerun")]
-    let mut rerun_sink = seaband_sim::recording::RerunSink::new(target.clone(), "seaband", &case.id)
-        .context("cannot open the Rerun recording")?;
+    let mut rerun_sink =
+        seaband_sim::recording::RerunSink::new(target.clone(), "seaband", &case.id)
+            .context("cannot open the Rerun recording")?;
     #[cfg(feature = "rerun")]
     let sink: Option<&mut dyn seaband_sim::telemetry::TelemetrySink> = rerun_sink
         .as_mut()
@@ -447,10 +470,17 @@ fn replay(a: ReplayArgs) -> anyhow::Result<ExitCode> {
         .ok_or_else(|| anyhow::anyhow!("no run"))?;
     #[cfg(feature = "rerun")]
     drop(rerun_sink);
-    print!("{}", seaband_sim::report::summary(&s.loaded, &s.built, &s.out));
+    print!(
+        "{}",
+        seaband_sim::report::summary(&s.loaded, &s.built, &s.out)
+    );
     #[cfg(feature = "rerun")]
     if let seaband_sim::recording::RerunTarget::Save(p) = &target {
-        println!("  recording    {} (view it: `rerun {}`)", p.display(), p.display());
+        println!(
+            "  recording    {} (view it: `rerun {}`)",
+            p.display(),
+            p.display()
+        );
     }
     println!("{}", if s.out.metrics.passed { "PASS" } else { "FAIL" });
     Ok(if s.out.metrics.passed {
@@ -494,7 +524,11 @@ fn bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         Err(code) => return Ok(code),
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = if a.jobs.is_empty() { vec![1, cores] } else { a.jobs.clone() };
+    let jobs = if a.jobs.is_empty() {
+        vec![1, cores]
+    } else {
+        a.jobs.clone()
+    };
     let cases = spec.case_count() as f64;
     let tmp = std::env::temp_dir().join(format!("seaband-sweep-bench-{}", std::process::id()));
     let load_before = load_average();
@@ -517,7 +551,10 @@ fn bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let bytes = std::fs::read(&s.file)?;
         match &reference {
             None => reference = Some(bytes),
-            Some(r) => anyhow::ensure!(*r == bytes, "the results with {j} threads differ from the first run's"),
+            Some(r) => anyhow::ensure!(
+                *r == bytes,
+                "the results with {j} threads differ from the first run's"
+            ),
         }
         if j == 1 {
             one_thread_wall = Some(wall);
