@@ -75,7 +75,7 @@ chmod 400 "$tmp/munge/munge.key"
 socket="$tmp/munge/munge.socket"
 munged --foreground --force --socket="$socket" --key-file="$tmp/munge/munge.key" \
   --pid-file="$tmp/munge/munged.pid" --seed-file="$tmp/munge/munged.seed" \
-  --log-file="$tmp/log/munged.log" &
+  --log-file="$tmp/log/munged.log" >"$tmp/log/munged.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 100); do [ -S "$socket" ] && break; sleep 0.1; done
 [ -S "$socket" ] || { echo "munged did not start" >&2; exit 1; }
@@ -122,9 +122,9 @@ EOF
 export SLURM_CONF="$conf"
 say "node: $node"
 
-slurmctld -D -f "$conf" &
+slurmctld -D -f "$conf" >"$tmp/log/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -f "$conf" -N "$host" &
+slurmd -D -f "$conf" -N "$host" >"$tmp/log/slurmd.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 120); do
   state=$(sinfo -h -n "$host" -o %T 2>/dev/null || true)

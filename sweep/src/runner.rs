@@ -237,7 +237,7 @@ impl ProgressDisplay {
                 }
             }
             Display::Lines { every, start } => {
-                if self.done % every == 0 || self.done == self.total {
+                if self.done.is_multiple_of(*every) || self.done == self.total {
                     let el = start.elapsed().as_secs_f64();
                     let eta = el / self.done as f64 * (self.total - self.done) as f64;
                     eprintln!(

@@ -311,24 +311,20 @@ impl Spec {
         }
 
         // Seeds and draws.
-        let count = |v: &Option<Spanned<i64>>, field: &str, min: i64, default: i64| match v {
+        let count = |v: &Option<Spanned<i64>>, min: i64, default: i64| match v {
             None => Ok(default as u32),
             Some(s) if *s.get_ref() >= min && *s.get_ref() <= u32::MAX as i64 => {
                 Ok(*s.get_ref() as u32)
             }
-            Some(s) => Err(at(
-                Some(s.span()),
-                field,
-                format!("must be between {min} and {}", u32::MAX),
-                None,
-            )),
+            Some(s) => Err(s.span()),
         };
-        let seeds = count(&file.sweep.seeds, "sweep.seeds", 1, 1).unwrap_or_else(|e| {
-            errs.push(e);
+        let range = |min: i64| format!("must be between {min} and {}", u32::MAX);
+        let seeds = count(&file.sweep.seeds, 1, 1).unwrap_or_else(|span| {
+            errs.push(at(Some(span), "sweep.seeds", range(1), None));
             1
         });
-        let draws = count(&file.sweep.draws, "sweep.draws", 0, 0).unwrap_or_else(|e| {
-            errs.push(e);
+        let draws = count(&file.sweep.draws, 0, 0).unwrap_or_else(|span| {
+            errs.push(at(Some(span), "sweep.draws", range(0), None));
             0
         });
 
@@ -613,7 +609,7 @@ impl Spec {
         let mut errs = Vec::new();
         for (wi, w) in self.worlds.iter().enumerate() {
             // The base: every override at its first value (random axes at `low`).
-            let first: Vec<toml::Value> = self.axes.iter().map(|a| first_value(a)).collect();
+            let first: Vec<toml::Value> = self.axes.iter().map(first_value).collect();
             let mut base = w.table.clone();
             let mut created: Vec<(String, Range<usize>, String)> = Vec::new();
             let mut bad = false;
