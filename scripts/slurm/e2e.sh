@@ -28,7 +28,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
 fi
-say "$(slurmctld -V), munge $(munged -V 2>&1 | awk '{print $2; exit}')"
+say "$(slurmctld -V), $(munged -V 2>&1 | awk '{print $1; exit}')"
 
 # The binary.
 seaband=${SEABAND:-$repo/target/debug/seaband}

@@ -83,7 +83,21 @@ pub fn groups(t: &Table, col: usize) -> Groups {
         xs.sort_by(f64::total_cmp);
         xs.dedup();
         if xs.len() <= MAX_GROUPS {
-            labels = xs.iter().map(|x| Cell::Float(*x).label()).collect();
+            // Drawn values (long decimals) are shown to four decimals, unless that
+            // makes two labels equal.
+            let full: Vec<String> = xs.iter().map(|x| Cell::Float(*x).label()).collect();
+            let brief: Vec<String> = xs
+                .iter()
+                .zip(&full)
+                .map(|(x, f)| if f.len() > 8 { short4(*x) } else { f.clone() })
+                .collect();
+            let mut uniq = brief.clone();
+            uniq.dedup();
+            labels = if uniq.len() == brief.len() {
+                brief
+            } else {
+                full
+            };
             for (i, x) in cells.iter().enumerate() {
                 of_row[i] = x.as_f64().and_then(|v| xs.iter().position(|y| *y == v));
             }
@@ -124,6 +138,11 @@ pub fn groups(t: &Table, col: usize) -> Groups {
         labels,
         of_row,
     }
+}
+
+fn short4(x: f64) -> String {
+    let s = format!("{x:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 fn short(x: f64) -> String {

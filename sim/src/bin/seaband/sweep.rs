@@ -272,14 +272,16 @@ fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
         },
         force: a.force,
     };
-    eprintln!(
-        "sweep {} (spec {}): shard {shard} of {} cases, {} thread{}",
-        spec.name,
-        spec.hash().short(),
-        spec.case_count(),
-        options.jobs,
-        if options.jobs == 1 { "" } else { "s" }
-    );
+    if !a.quiet {
+        eprintln!(
+            "sweep {} (spec {}): shard {shard} of {} cases, {} thread{}",
+            spec.name,
+            spec.hash().short(),
+            spec.case_count(),
+            options.jobs,
+            if options.jobs == 1 { "" } else { "s" }
+        );
+    }
     let s = match seaband_sweep::run_shard(&spec, &Simulator, &options) {
         Ok(s) => s,
         Err(e @ seaband_sweep::SweepError::Spec(_)) => {
