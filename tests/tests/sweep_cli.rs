@@ -41,15 +41,14 @@ fn seaband() -> &'static Path {
 }
 
 fn sweep(args: &[&str]) -> Output {
-    let out = Command::new(seaband())
+    Command::new(seaband())
         .current_dir(repo())
         .arg("sweep")
         .args(args)
         .env_remove("SLURM_ARRAY_TASK_ID")
         .env_remove("JOB_COMPLETION_INDEX")
         .output()
-        .unwrap();
-    out
+        .unwrap()
 }
 
 fn ok(args: &[&str]) -> String {
