@@ -42,7 +42,7 @@ chrome() {
     --disable-dev-shm-usage --hide-scrollbars --user-data-dir="$tmp/profile-$1" "${@:2}" 2>"$tmp/chromium-$1.log"
 }
 chrome dom --dump-dom "$url" > "$tmp/dom.html" || { cat "$tmp/chromium-dom.log" >&2; exit 1; }
-chrome shot --window-size=1400,2400 --screenshot="$shot" "$url" >/dev/null || { cat "$tmp/chromium-shot.log" >&2; exit 1; }
+chrome shot --window-size=1400,3600 --screenshot="$shot" "$url" >/dev/null || { cat "$tmp/chromium-shot.log" >&2; exit 1; }
 
 body=$(grep -o '<body[^>]*>' "$tmp/dom.html" | head -n1)
 attr() { sed -n "s/.* $1=\"\\([^\"]*\\)\".*/\\1/p" <<<"$body"; }

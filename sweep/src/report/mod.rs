@@ -241,13 +241,13 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
     );
     let cell = |r: &[crate::Cell], c: Option<usize>| c.map(|i| r[i].label()).unwrap_or_default();
     let mut worst_html = String::from(
-        "<table class=\"worst\"><tr><th>case</th><th>outcome</th><th>min clearance (m)</th><th>time to goal (s)</th><th>seed</th><th>replay</th></tr>\n",
+        "<table class=\"worst\"><tr><th>#</th><th>case</th><th>min clearance (m)</th><th>time to goal (s)</th><th>seed</th></tr>\n",
     );
     let _ = writeln!(
         md,
         "Worst cases:\n\n| case | outcome | min clearance (m) | time to goal (s) | replay |\n|---|---|---|---|---|"
     );
-    for &i in &worst {
+    for (rank, &i) in worst.iter().enumerate() {
         let r = &table.rows[i];
         let id = cell(r, c_id);
         let outcome = if c_status.is_some_and(|s| r[s].as_str() == Some("error")) {
@@ -263,22 +263,29 @@ pub fn render(table: &Table, options: &ReportOptions) -> Result<Report, SweepErr
             }
         };
         let cmd = replay_command(&spec, &id, &meta.spec_hash);
+        // Display only: the table keeps every digit.
+        let num = |c: Option<usize>, digits: usize| {
+            c.and_then(|i| r[i].as_f64())
+                .map_or("–".to_string(), |x| format!("{x:.digits$}"))
+        };
         let _ = writeln!(
             worst_html,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><code class=\"cmd\">{}</code></td></tr>",
+            "<tr><td rowspan=\"2\">{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td></tr>\n\
+             <tr class=\"detail\"><td colspan=\"4\">{}<code class=\"cmd\">{}</code></td></tr>",
+            rank + 1,
             esc(&id),
-            esc(&outcome),
-            esc(&cell(r, c_clear)),
-            esc(&cell(r, c_time)),
+            num(c_clear, 3),
+            num(c_time, 1),
             esc(&cell(r, c_seed)),
+            esc(&outcome),
             esc(&cmd)
         );
         let one_line = outcome.replace('\n', " ").replace('|', "\\|");
         let _ = writeln!(
             md,
             "| `{id}` | {one_line} | {} | {} | `{cmd}` |",
-            cell(r, c_clear),
-            cell(r, c_time)
+            num(c_clear, 3),
+            num(c_time, 1)
         );
     }
     worst_html.push_str("</table>\n");
@@ -417,7 +424,9 @@ table{border-collapse:collapse;margin:.6em 0 .6em 0;font-size:.9em;display:inlin
 td,th{border:1px solid #ccc;padding:.25em .6em;text-align:left}th{background:#f4f4f4}\
 .row{display:flex;flex-wrap:wrap;gap:1em}figure.plot{margin:0}figure.plot svg{display:block;border:1px solid #eee}\
 figcaption{font-size:.85em;color:#555}.note{color:#555;font-size:.9em}\
-table.worst td{vertical-align:top}code.cmd{font-size:.85em;white-space:nowrap}";
+table.worst{display:table;width:100%}table.worst td{vertical-align:top}\
+tr.detail td{color:#444;padding-bottom:.6em}\
+code.cmd{display:block;margin-top:.3em;padding:.3em .5em;background:#f6f6f6;font-size:.85em;white-space:pre;overflow-x:auto;color:#000}";
 
 /// Reports, once laid out, how many plots rendered and at what size.
 const SCRIPT: &str = "<script>\n(function () {\n\
