@@ -181,8 +181,14 @@ pub fn heatmap(gx: &Groups, gy: &Groups, rates: &[Vec<Rate>]) -> Result<String, 
             .pos(Pos::new(HPos::Center, VPos::Center));
         chart
             .draw_series(cells.iter().filter(|c| c.2.n > 0).map(|&(i, j, r)| {
+                // Wide grids get the rate only; the counts are in the tables.
+                let text = if kx > 5 {
+                    format!("{:.0} %", r.value() * 100.0)
+                } else {
+                    format!("{:.0} % ({}/{})", r.value() * 100.0, r.k, r.n)
+                };
                 Text::new(
-                    format!("{:.0} % ({}/{})", r.value() * 100.0, r.k, r.n),
+                    text,
                     (SegmentValue::CenterOf(i), SegmentValue::CenterOf(j)),
                     font.clone(),
                 )
