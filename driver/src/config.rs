@@ -88,8 +88,10 @@ pub struct DriverConfig {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSection {
-    /// Path of the vehicle's URDF (relative to the config file).
-    pub urdf: PathBuf,
+    /// Path of the vehicle file (URDF, gz SDF or uuv_simulator URDF; relative to the
+    /// config file). The key is `model`, as in world files; `urdf` is its alias.
+    #[serde(alias = "urdf")]
+    pub model: PathBuf,
 }
 
 /// A named parameter set of the paper.

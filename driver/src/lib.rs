@@ -97,7 +97,7 @@ pub struct RunSummary {
 /// the world file, the signing key, the geodetic origin) without opening
 /// sockets; returns the number of virtual obstacles.
 pub fn check_config(cfg: &DriverConfig) -> Result<usize, RunError> {
-    seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))?;
+    seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
     band_nav::BandNavigator::from_config(cfg)?;
     driver::signing_config(cfg).map_err(DriverError::Key)?;
     driver::origin_frame(cfg).map_err(DriverError::Origin)?;
@@ -113,7 +113,7 @@ pub fn run_from_config(
     cfg: DriverConfig,
     stop: impl FnMut(&Driver<band_nav::BandNavigator>) -> bool,
 ) -> Result<RunSummary, RunError> {
-    let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))?;
+    let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
     let nav = band_nav::BandNavigator::from_config(&cfg)?;
     let force: Option<Box<dyn driver::ForceController>> = match cfg.link.command {
         CommandMode::ManualControl => Some(Box::new(force::GstaForce::new(&vehicle))),

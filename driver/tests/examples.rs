@@ -16,7 +16,7 @@ fn every_example_config_is_valid() {
             continue;
         }
         let cfg = DriverConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.urdf))
+        let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         BandNavigator::from_config(&cfg).unwrap();
         if let Some(w) = &cfg.obstacles.world {

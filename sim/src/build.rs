@@ -138,8 +138,29 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
     };
 
     // Vehicle.
-    let vehicle = match load_vehicle(&f.vehicle.urdf, &world.base_dir) {
-        Ok(mut v) => {
+    let mut world_warnings: Vec<Diagnostic> = Vec::new();
+    let vehicle = match load_vehicle(&f.vehicle.model, &world.base_dir) {
+        Ok(file) => {
+            let mut v = file.model;
+            for w in &file.warnings {
+                world_warnings.push(world.diagnostic(
+                    Severity::Warning,
+                    "vehicle.model",
+                    w.clone(),
+                    None,
+                ));
+            }
+            if let Some(c) = file.default_current_ned_m_s {
+                world_warnings.push(world.diagnostic(
+                    Severity::Warning,
+                    "vehicle.model",
+                    format!(
+                        "the vehicle file sets a default current of [{:.3}, {:.3}, {:.3}] m/s (NED); seaband does not apply it",
+                        c[0], c[1], c[2]
+                    ),
+                    Some("a world's current is set in [environment] current (see worlds/README.md)".into()),
+                ));
+            }
             if let Some(r) = f.vehicle.thruster_rate_limit_n_per_s {
                 for t in &mut v.thrusters {
                     t.rate_limit_n_per_s = Some(r);
@@ -149,9 +170,9 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         }
         Err(e) => {
             errors.push(err(
-                "vehicle.urdf",
+                "vehicle.model",
                 e,
-                "a URDF in the Gazebo Hydrodynamics/Thruster convention (see vehicles/README.md)",
+                "a URDF or SDF in the gz-sim Hydrodynamics/Thruster convention, or a uuv_simulator URDF (see vehicles/README.md)",
             ));
             None
         }
@@ -296,7 +317,6 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
     };
 
     // Obstacles.
-    let mut world_warnings: Vec<Diagnostic> = Vec::new();
     let mut obstacles = Vec::new();
     for (i, o) in f.obstacles.iter().enumerate() {
         let field = format!("obstacles[{i}].shape");
@@ -474,12 +494,47 @@ fn pv(p: [f64; 3]) -> PVec {
     PVec::new(p[0], p[1], p[2])
 }
 
-/// Loads a built-in vehicle (`argus_mini`, `bluerov2`) or a URDF relative to `base_dir`.
-pub fn load_vehicle(urdf: &str, base_dir: &Path) -> Result<VehicleModel, String> {
-    match urdf {
-        "argus_mini" => Ok(seaband_vehicles::builtin::argus_mini()),
-        "bluerov2" => Ok(seaband_vehicles::builtin::bluerov2()),
-        path => seaband_vehicles::load_urdf(base_dir.join(path)).map_err(|e| e.to_string()),
+/// A vehicle as read from a world's `vehicle.model`: the model plus what its file said
+/// besides (see [`seaband_vehicles::LoadedVehicle`]).
+#[derive(Debug, Clone)]
+pub struct VehicleFile {
+    /// The 4-DOF model.
+    pub model: VehicleModel,
+    /// `"built-in"`, `"URDF"` or `"SDF 1.x"`, and whose hydrodynamics plugin.
+    pub format: String,
+    /// gz-sim's `<default_current>` in NED (m/s). The simulator does not apply it: a
+    /// world's current is its `[environment]`'s (the build warns when a file has one).
+    pub default_current_ned_m_s: Option<[f64; 3]>,
+    /// What the loader dropped, ignored or assumed, one line each.
+    pub warnings: Vec<String>,
+}
+
+/// Loads a built-in vehicle (`argus_mini`, `bluerov2`) or a vehicle file (URDF, gz SDF,
+/// uuv_simulator URDF) relative to `base_dir`.
+pub fn load_vehicle(model: &str, base_dir: &Path) -> Result<VehicleFile, String> {
+    let builtin = |model| VehicleFile {
+        model,
+        format: "built-in".into(),
+        default_current_ned_m_s: None,
+        warnings: Vec::new(),
+    };
+    match model {
+        "argus_mini" => Ok(builtin(seaband_vehicles::builtin::argus_mini())),
+        "bluerov2" => Ok(builtin(seaband_vehicles::builtin::bluerov2())),
+        path => {
+            let v =
+                seaband_vehicles::load_vehicle(base_dir.join(path)).map_err(|e| e.to_string())?;
+            let format = match &v.format {
+                seaband_vehicles::VehicleFormat::Urdf => "URDF".to_string(),
+                seaband_vehicles::VehicleFormat::Sdf { version } => format!("SDF {version}"),
+            };
+            Ok(VehicleFile {
+                model: v.model,
+                format: format!("{format}, {:?} hydrodynamics", v.hydrodynamics),
+                default_current_ned_m_s: v.default_current_ned_m_s.map(|c| [c.x, c.y, c.z]),
+                warnings: v.warnings.iter().map(ToString::to_string).collect(),
+            })
+        }
     }
 }
 
@@ -545,9 +600,9 @@ fn vec4_override(
 }
 
 fn world_thruster_count(world: &LoadedWorld) -> Option<usize> {
-    load_vehicle(&world.file.vehicle.urdf, &world.base_dir)
+    load_vehicle(&world.file.vehicle.model, &world.base_dir)
         .ok()
-        .map(|v| v.thrusters.len())
+        .map(|v| v.model.thrusters.len())
 }
 
 fn build_controller(world: &LoadedWorld) -> Result<ControllerChoice, Box<Diagnostic>> {

@@ -41,7 +41,7 @@ use crate::environment::{Current, Environment, EnvironmentConfig};
 use crate::external::{ExternalCommand, ExternalSetpoint, ExternalState};
 use crate::metrics::{MetricsRecorder, RunMetrics, Timing};
 use crate::physics::{BodyKind, PhysicsConfig, PhysicsWorld, VehicleId};
-use crate::scenario::{Expectation, LoadedWorld};
+use crate::scenario::{ExpectEntry, Expectation, LoadedWorld};
 use crate::sensors::{ObstacleTracker, ObstacleTrackerConfig, SensorSuite, TruthState};
 use crate::telemetry::{
     BubbleForces as TBubbleForces, Estimate, Event, EventLevel, Pose as TPose, Scene,
@@ -359,10 +359,10 @@ pub fn run_world(
     });
     targets.push("surface".into());
     let surface_target = targets.len() - 1;
-    let expectations: &[Expectation] = &world.file.expect;
+    let expectations: &[ExpectEntry] = &world.file.expect;
     let passes: Vec<(String, f64)> = expectations
         .iter()
-        .filter_map(|e| match e {
+        .filter_map(|e| match &e.expectation {
             Expectation::PassesBelow { obstacle, margin_m }
             | Expectation::PassesAbove { obstacle, margin_m } => {
                 let o = built.obstacles.iter().find(|o| &o.name == obstacle)?;

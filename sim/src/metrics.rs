@@ -12,7 +12,7 @@
 
 use serde::Serialize;
 
-use crate::scenario::Expectation;
+use crate::scenario::{ExpectEntry, Expectation};
 
 /// One waypoint of the mission (all laps unrolled).
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -67,10 +67,17 @@ pub struct PassMetric {
 pub struct ExpectationResult {
     /// The expectation, in words.
     pub expectation: String,
-    /// Whether it held.
+    /// Whether the outcome is the one the world states: the expectation held, or, for a
+    /// `known_failure`, it failed as documented. A known failure that starts to hold is
+    /// *not* passed, so the world (and its docs) get updated.
     pub passed: bool,
+    /// Whether the expectation itself held.
+    pub held: bool,
     /// The measured value, in words with units.
     pub measured: String,
+    /// The world's reason why this expectation is known to fail at the paper's setup.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub known_failure: Option<String>,
 }
 
 /// Planner statistics that are deterministic.
@@ -286,7 +293,7 @@ impl MetricsRecorder {
         world: &str,
         seed: u64,
         duration_s: f64,
-        expectations: &[Expectation],
+        expectations: &[ExpectEntry],
         wall_time_s: f64,
     ) -> (RunMetrics, Timing) {
         let mission_complete = self.waypoints.iter().all(|w| w.reached_at_s.is_some());
@@ -345,8 +352,29 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// What one expectation measured: the raw verdict, before a known failure is applied.
+struct Verdict {
+    expectation: String,
+    passed: bool,
+    measured: String,
+}
+
+/// Evaluates one `[[expect]]` entry against finished metrics: whether it held and, for a
+/// `known_failure`, whether it failed as the world says it does (see [`ExpectationResult`]).
+pub fn evaluate(entry: &ExpectEntry, m: &RunMetrics) -> ExpectationResult {
+    let v = verdict(&entry.expectation, m);
+    let known = entry.known_failure.clone();
+    ExpectationResult {
+        expectation: v.expectation,
+        passed: v.passed != known.is_some(),
+        held: v.passed,
+        measured: v.measured,
+        known_failure: known,
+    }
+}
+
 /// Evaluates one expectation against finished metrics.
-pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
+fn verdict(e: &Expectation, m: &RunMetrics) -> Verdict {
     match e {
         Expectation::AllWaypointsReached {} => {
             let reached = m
@@ -360,7 +388,7 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
                 .filter(|w| w.reached_at_s.is_none())
                 .map(|w| format!("#{} (closest {:.2} m)", w.index + 1, w.closest_m))
                 .collect();
-            ExpectationResult {
+            Verdict {
                 expectation: "all waypoints reached".into(),
                 passed: reached == m.waypoints.len(),
                 measured: if missed.is_empty() {
@@ -374,7 +402,7 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
                 },
             }
         }
-        Expectation::NoCollision {} => ExpectationResult {
+        Expectation::NoCollision {} => Verdict {
             expectation: "no collision".into(),
             passed: m.collisions.is_empty(),
             measured: match m.collisions.first() {
@@ -401,7 +429,7 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
             };
             let worst = found.iter().min_by(|a, b| a.min_m.total_cmp(&b.min_m));
             match worst {
-                Some(c) => ExpectationResult {
+                Some(c) => Verdict {
                     expectation: format!("clearance to `{target}` ≥ {at_least_m:.2} m"),
                     passed: c.min_m >= *at_least_m,
                     measured: format!(
@@ -409,7 +437,7 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
                         c.min_m, c.target, c.at_s
                     ),
                 },
-                None => ExpectationResult {
+                None => Verdict {
                     expectation: format!("clearance to `{target}` ≥ {at_least_m:.2} m"),
                     passed: false,
                     measured: format!("`{target}` was not measured"),
@@ -418,7 +446,7 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
         }
         Expectation::PassesBelow { obstacle, .. } => pass_result(m, obstacle, true),
         Expectation::PassesAbove { obstacle, .. } => pass_result(m, obstacle, false),
-        Expectation::TimeLimit { at_most_s } => ExpectationResult {
+        Expectation::TimeLimit { at_most_s } => Verdict {
             expectation: format!("mission done within {at_most_s:.1} s"),
             passed: m.mission_time_s.is_some_and(|t| t <= *at_most_s),
             measured: match m.mission_time_s {
@@ -429,18 +457,18 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
     }
 }
 
-fn pass_result(m: &RunMetrics, obstacle: &str, below: bool) -> ExpectationResult {
+fn pass_result(m: &RunMetrics, obstacle: &str, below: bool) -> Verdict {
     let word = if below { "below" } else { "above" };
     let expectation = format!("passes {word} `{obstacle}`");
     let Some(p) = m.passes.iter().find(|p| p.obstacle == obstacle) else {
-        return ExpectationResult {
+        return Verdict {
             expectation,
             passed: false,
             measured: format!("`{obstacle}` was not tracked"),
         };
     };
     if !p.came_over_or_under {
-        return ExpectationResult {
+        return Verdict {
             expectation,
             passed: false,
             measured: format!(
@@ -450,7 +478,7 @@ fn pass_result(m: &RunMetrics, obstacle: &str, below: bool) -> ExpectationResult
         };
     }
     if below {
-        ExpectationResult {
+        Verdict {
             expectation,
             passed: p.min_depth_offset_m > 0.0,
             measured: format!(
@@ -459,7 +487,7 @@ fn pass_result(m: &RunMetrics, obstacle: &str, below: bool) -> ExpectationResult
             ),
         }
     } else {
-        ExpectationResult {
+        Verdict {
             expectation,
             passed: p.max_depth_offset_m < 0.0,
             measured: format!(
@@ -500,6 +528,7 @@ mod tests {
             },
             Expectation::NoCollision {},
         ];
+        let exps: Vec<ExpectEntry> = exps.into_iter().map(ExpectEntry::from).collect();
         let (m, _) = r.finish("w", 1, 10.0, &exps, 0.1);
         assert_eq!(m.path_length_m, 1.0);
         assert!(!m.expectations[0].passed);
@@ -509,5 +538,26 @@ mod tests {
         assert!(m.expectations[2].passed);
         assert!(m.expectations[3].passed);
         assert!(!m.passed);
+    }
+
+    #[test]
+    fn a_known_failure_passes_only_while_it_fails() {
+        let mut r = MetricsRecorder::new(&[[1.0, 0.0, 0.0]], &["O1".to_string()], &[]);
+        r.clearance(0, 1.0, 0.4);
+        let entry = |at_least_m: f64| ExpectEntry {
+            known_failure: Some("documented".into()),
+            expectation: Expectation::MinClearance {
+                target: "O1".into(),
+                at_least_m,
+            },
+        };
+        // Fails as documented: the world's outcome is as stated.
+        let (m, _) = r.clone().finish("w", 1, 1.0, &[entry(0.5)], 0.1);
+        let e = &m.expectations[0];
+        assert!(!e.held && e.passed && m.passed, "{e:?}");
+        // Starts to hold: flagged, so the world and its docs get updated.
+        let (m, _) = r.finish("w", 1, 1.0, &[entry(0.3)], 0.1);
+        let e = &m.expectations[0];
+        assert!(e.held && !e.passed && !m.passed, "{e:?}");
     }
 }

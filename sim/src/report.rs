@@ -173,10 +173,23 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
         let _ = writeln!(
             s,
             "    {} {} — {}",
-            if e.passed { "pass" } else { "FAIL" },
+            match (e.passed, &e.known_failure) {
+                (true, None) => "pass",
+                (true, Some(_)) => "xfail",
+                (false, None) => "FAIL",
+                (false, Some(_)) => "XPASS",
+            },
             e.expectation,
             e.measured
         );
+        if let Some(why) = &e.known_failure {
+            let note = if e.held {
+                "known to fail, but it held: update the world and its docs"
+            } else {
+                "known failure"
+            };
+            let _ = writeln!(s, "          {note}: {why}");
+        }
     }
     s
 }

@@ -46,7 +46,13 @@ fn paper_worlds_state_the_papers_outcomes() {
     let dir = seaband_tests::workspace().join("worlds");
     let needs = |name: &str, check: &dyn Fn(&[Expectation]) -> bool| {
         let w = load_world(&dir.join(format!("{name}.toml"))).unwrap();
-        assert!(check(&w.file.expect), "{name} lacks a paper expectation");
+        let expect: Vec<Expectation> = w
+            .file
+            .expect
+            .iter()
+            .map(|e| e.expectation.clone())
+            .collect();
+        assert!(check(&expect), "{name} lacks a paper expectation");
     };
     let has = |e: &[Expectation], f: &dyn Fn(&Expectation) -> bool| e.iter().any(f);
     for name in [
@@ -93,4 +99,126 @@ fn avoidance_is_necessary_in_the_dynamic_obstacle_world() {
         out.metrics.clearances
     );
     assert!(!out.metrics.passed);
+}
+
+/// One recorded instant: time, vehicle position, bubble centres, obstacle positions (in
+/// the scene's obstacle order).
+type BandSample = (f64, [f64; 3], Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+/// Records the band and the obstacles at every recorded instant.
+#[derive(Default)]
+struct BandProbe {
+    obstacle_names: Vec<String>,
+    samples: Vec<BandSample>,
+}
+
+impl seaband_sim::telemetry::TelemetrySink for BandProbe {
+    fn begin(&mut self, scene: &seaband_sim::telemetry::Scene) {
+        self.obstacle_names = scene.obstacles.iter().map(|o| o.name.clone()).collect();
+    }
+    fn record(&mut self, s: &seaband_sim::telemetry::Snapshot) {
+        let Some(v) = s.vehicle else { return };
+        self.samples.push((
+            s.time_s,
+            v.position,
+            s.bubbles.iter().map(|b| b.0).collect(),
+            s.obstacle_poses.iter().map(|p| p.position).collect(),
+        ));
+    }
+    fn event(&mut self, _: &seaband_sim::telemetry::Event) {}
+}
+
+fn distance_to_polyline(p: &[f64; 3], line: &[[f64; 3]]) -> f64 {
+    let d = |a: &[f64; 3], b: &[f64; 3]| -> [f64; 3] { [a[0] - b[0], a[1] - b[1], a[2] - b[2]] };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    line.windows(2)
+        .map(|w| {
+            let (ab, ap) = (d(&w[1], &w[0]), d(p, &w[0]));
+            let t = (dot(ap, ab) / dot(ab, ab).max(1e-12)).clamp(0.0, 1.0);
+            let q = [
+                w[0][0] + t * ab[0],
+                w[0][1] + t * ab[1],
+                w[0][2] + t * ab[2],
+            ];
+            dot(d(p, &q), d(p, &q)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+#[ignore = "known failure (issue 10 §2): the band departs only 0.07 m (0.42 m at 0.6 m/s) from the vessel-free band; the route runs 1 m under the vessel's assumed 2 m draft where it docks (see worlds/sim-net-pen-docking.toml)"]
+fn the_docking_vessel_forces_a_replan() {
+    // Issue 10 §2: the vessel of sim-net-pen-docking must really change the band, not only
+    // pass by. The same world without the vessel is the reference: while the vessel is
+    // near the vehicle, the band of the real run departs from the reference band.
+    let path = seaband_tests::workspace().join("worlds/sim-net-pen-docking.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text
+        .find("[[obstacles]]\nname = \"vessel\"")
+        .expect("the vessel entry");
+    let end = start
+        + text[start..]
+            .find("\n[mission]")
+            .expect("[mission] after the vessel");
+    let vessel_clearance =
+        "[[expect]]\nkind = \"min_clearance\"\ntarget = \"vessel\"\nat_least_m = 0.61\n";
+    assert!(text.contains(vessel_clearance));
+    let without = format!("{}{}", &text[..start], &text[end..]).replace(vessel_clearance, "");
+    let run = |text: &str| {
+        let world =
+            seaband_sim::scenario::parse_world(text, &path).unwrap_or_else(|e| panic!("{e}"));
+        let built = build(&world).unwrap();
+        let mut probe = BandProbe::default();
+        let out = run_world(
+            &world,
+            &built,
+            &RunOptions::default(),
+            Some(&mut probe),
+            None,
+            None,
+        )
+        .unwrap();
+        (out, probe)
+    };
+    let (with_out, with) = run(&text);
+    let (_, reference) = run(&without);
+    assert!(
+        with_out.metrics.passed,
+        "{:#?}",
+        with_out.metrics.expectations
+    );
+    let vessel = with
+        .obstacle_names
+        .iter()
+        .position(|n| n == "vessel")
+        .unwrap();
+    let mut near = 0;
+    let mut largest_departure: f64 = 0.0;
+    let mut early_departure: f64 = 0.0;
+    for ((t, v, band, obstacles), (t_ref, _, band_ref, _)) in
+        with.samples.iter().zip(&reference.samples)
+    {
+        assert_eq!(t, t_ref, "both runs record at the same instants");
+        let o = obstacles[vessel];
+        let gap = ((o[0] - v[0]).powi(2) + (o[1] - v[1]).powi(2)).sqrt();
+        let departure = band
+            .iter()
+            .map(|b| distance_to_polyline(b, band_ref))
+            .fold(0.0, f64::max);
+        if gap < 20.0 {
+            near += 1;
+            largest_departure = largest_departure.max(departure);
+        } else if *t < 10.0 {
+            early_departure = early_departure.max(departure);
+        }
+    }
+    assert!(near > 0, "the vessel never came within 20 m of the vehicle");
+    assert!(
+        early_departure < 0.05,
+        "the bands differ before the vessel is near: {early_departure:.3} m"
+    );
+    assert!(
+        largest_departure > 2.0,
+        "the vessel should force a replan: the band departs only {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m)"
+    );
 }

@@ -45,7 +45,7 @@ impl Diagnostic {
         message: impl Into<String>,
         help: Option<String>,
     ) -> Self {
-        let (line, column, source_line) = match span_of(text, field) {
+        let (line, column, source_line) = match span_of(text, &spelled_as_in(text, field)) {
             Some(span) => {
                 let lc = line_col(text, span.start);
                 (lc.line, lc.column, line_text(text, lc.line).to_string())
@@ -169,4 +169,26 @@ fn render(diagnostics: &[Diagnostic]) -> String {
         if errors == 1 { "" } else { "s" }
     ));
     s
+}
+
+/// Field paths whose key has an alias in the world format: (canonical, alias).
+const ALIASES: &[(&str, &str)] = &[("vehicle.model", "vehicle.urdf")];
+
+/// `field`, spelled with the alias key when the file uses the alias, so a finding
+/// points at the line the user wrote.
+fn spelled_as_in(text: &str, field: &str) -> String {
+    for (canonical, alias) in ALIASES {
+        if let Some(rest) = field.strip_prefix(canonical) {
+            let (table, key) = alias.split_once('.').unwrap_or(("", alias));
+            let uses_alias = text
+                .parse::<toml::Table>()
+                .ok()
+                .and_then(|t| t.get(table)?.as_table()?.get(key).cloned())
+                .is_some();
+            if uses_alias {
+                return format!("{alias}{rest}");
+            }
+        }
+    }
+    field.to_string()
 }

@@ -46,7 +46,7 @@ pub struct WorldFile {
     pub mission: MissionSection,
     /// What must hold at the end of the run.
     #[serde(default)]
-    pub expect: Vec<Expectation>,
+    pub expect: Vec<ExpectEntry>,
 }
 
 /// `[world]`: name and run settings.
@@ -92,8 +92,11 @@ fn default_settle() -> f64 {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSection {
-    /// URDF file, relative to the world file, or a built-in name (`argus_mini`, `bluerov2`).
-    pub urdf: String,
+    /// Vehicle file (URDF, gz SDF or uuv_simulator URDF, recognised by content), relative
+    /// to the world file, or a built-in name (`argus_mini`, `bluerov2`). The key is `model`;
+    /// `urdf` is accepted as its alias (the name used before SDF files were read).
+    #[serde(alias = "urdf")]
+    pub model: String,
     /// Start position (m, NED).
     pub start: Vec3File,
     /// Start heading (deg, from north, clockwise). Default 0.
@@ -406,6 +409,30 @@ pub struct MissionSection {
     /// Return to the start position at the end. Default false.
     #[serde(default)]
     pub return_to_start: bool,
+}
+
+/// One `[[expect]]` entry: an expectation and, where our method is known to fall short
+/// of it at the paper's setup, the reason (`known_failure = "..."`). A world never eases
+/// its setup to pass; it states the failure instead, and the run checks that the
+/// failure is still the one stated (see `metrics::ExpectationResult::passed`).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+pub struct ExpectEntry {
+    /// Why this expectation fails today, with the measured value; `None` for one that
+    /// must hold.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub known_failure: Option<String>,
+    /// What is expected.
+    #[serde(flatten)]
+    pub expectation: Expectation,
+}
+
+impl From<Expectation> for ExpectEntry {
+    fn from(expectation: Expectation) -> Self {
+        Self {
+            known_failure: None,
+            expectation,
+        }
+    }
 }
 
 /// `[[expect]]`: one thing that must hold.

@@ -212,4 +212,29 @@ waypoints = [[5, 0, 2]]
         assert!(msgs.iter().any(|m| m.contains("nope.urdf")), "{err}");
         assert!(msgs.iter().any(|m| m.contains("O9")), "{err}");
     }
+
+    #[test]
+    fn the_vehicle_key_is_model_and_urdf_its_alias() {
+        for key in ["model", "urdf"] {
+            let text = MINIMAL.replace("urdf = \"argus_mini\"", &format!("{key} = \"nope.sdf\""));
+            let err = parse(&text).unwrap_err();
+            let d = err
+                .diagnostics()
+                .iter()
+                .find(|d| d.message.contains("nope.sdf"))
+                .unwrap_or_else(|| panic!("{key}: {err}"));
+            assert_eq!(d.field, "vehicle.model");
+            // The finding points at the line the user wrote, whichever spelling.
+            let line = text.lines().position(|l| l.starts_with(key)).unwrap() + 1;
+            assert_eq!(d.line, line, "{key}: {d}");
+        }
+        let both = MINIMAL.replace(
+            "urdf = \"argus_mini\"",
+            "urdf = \"argus_mini\"\nmodel = \"bluerov2\"",
+        );
+        assert!(
+            parse(&both).is_err(),
+            "both spellings at once must be refused"
+        );
+    }
 }

@@ -157,13 +157,13 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
     if let Some(r) = w.vehicle.thruster_rate_limit_n_per_s {
         c.positive("vehicle.thruster_rate_limit_n_per_s", r, "N/s");
     }
-    let builtin = matches!(w.vehicle.urdf.as_str(), "argus_mini" | "bluerov2");
-    if !builtin && !base_dir.join(&w.vehicle.urdf).is_file() {
+    let builtin = matches!(w.vehicle.model.as_str(), "argus_mini" | "bluerov2");
+    if !builtin && !base_dir.join(&w.vehicle.model).is_file() {
         c.error(
-            "vehicle.urdf",
+            "vehicle.model",
             format!(
-                "URDF file `{}` not found (looked in {})",
-                w.vehicle.urdf,
+                "vehicle file `{}` not found (looked in {})",
+                w.vehicle.model,
                 base_dir.display()
             ),
             "give a path relative to the world file, or a built-in vehicle: `argus_mini`, `bluerov2`",
@@ -276,9 +276,20 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
     }
 
     // Expectations refer to things that exist.
-    for (i, e) in w.expect.iter().enumerate() {
+    for (i, entry) in w.expect.iter().enumerate() {
         let p = format!("expect[{i}]");
-        match e {
+        if entry
+            .known_failure
+            .as_ref()
+            .is_some_and(|r| r.trim().is_empty())
+        {
+            c.error(
+                &format!("{p}.known_failure"),
+                "must say why the expectation fails",
+                "state the measured outcome and its cause, or remove the key",
+            );
+        }
+        match &entry.expectation {
             Expectation::MinClearance { target, at_least_m } => {
                 if !is_target(w, target) {
                     c.error(

@@ -1,4 +1,5 @@
-//! `seaband vehicle show URDF`: the parsed vehicle model as JSON.
+//! `seaband vehicle show FILE`: the parsed vehicle model as JSON (URDF, gz SDF,
+//! uuv_simulator URDF, or a built-in name), with what the loader dropped or assumed.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,10 +15,11 @@ pub struct Args {
 
 #[derive(Debug, clap::Subcommand)]
 enum VehicleCommand {
-    /// Print the model read from a URDF (or `argus_mini` / `bluerov2`) as JSON.
+    /// Print the model read from a vehicle file (or `argus_mini` / `bluerov2`) as JSON;
+    /// the loader's warnings also go to stderr.
     Show {
-        /// URDF file or built-in name.
-        urdf: PathBuf,
+        /// URDF or SDF file, or a built-in name.
+        file: PathBuf,
     },
 }
 
@@ -34,6 +36,7 @@ struct ThrusterOut {
 #[derive(Serialize)]
 struct VehicleOut {
     name: String,
+    format: String,
     frames: &'static str,
     m_rb_diag: [f64; 4],
     m_a_diag: [f64; 4],
@@ -45,6 +48,9 @@ struct VehicleOut {
     restoring_g: [f64; 4],
     thrusters: Vec<ThrusterOut>,
     allocation_matrix_b: Vec<Vec<f64>>,
+    /// gz-sim `<default_current>` (NED, m/s); not applied by the simulator.
+    default_current_ned_m_s: Option<[f64; 3]>,
+    warnings: Vec<String>,
 }
 
 fn diag(m: &nalgebra::Matrix4<f64>) -> [f64; 4] {
@@ -52,18 +58,23 @@ fn diag(m: &nalgebra::Matrix4<f64>) -> [f64; 4] {
 }
 
 pub fn main(args: Args) -> anyhow::Result<ExitCode> {
-    let VehicleCommand::Show { urdf } = args.command;
-    let text = urdf.to_string_lossy();
-    let model = match seaband_sim::build::load_vehicle(&text, std::path::Path::new(".")) {
+    let VehicleCommand::Show { file } = args.command;
+    let text = file.to_string_lossy();
+    let loaded = match seaband_sim::build::load_vehicle(&text, std::path::Path::new(".")) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("error: {e}");
             return Ok(ExitCode::from(2));
         }
     };
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    let model = &loaded.model;
     let b = model.allocation_matrix();
     let out = VehicleOut {
         name: model.name.clone(),
+        format: loaded.format.clone(),
         frames: "body FRD, world NED; [u, v, w, r]",
         m_rb_diag: diag(&model.m_rb),
         m_a_diag: diag(&model.m_a),
@@ -88,6 +99,8 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         allocation_matrix_b: (0..b.nrows())
             .map(|i| (0..b.ncols()).map(|j| b[(i, j)]).collect())
             .collect(),
+        default_current_ned_m_s: loaded.default_current_ned_m_s,
+        warnings: loaded.warnings.clone(),
     };
     crate::emit_stdout(&serde_json::to_string_pretty(&out)?);
     Ok(ExitCode::SUCCESS)
