@@ -49,7 +49,10 @@
 //!
 //! # Nets (Eq. 31)
 //! Each net has a *free side*: by default the side the vehicle is on the first time an update
-//! sees the net (it can be set with [`Band::set_net_free_side`]). A bubble on the free side is
+//! sees the net (it can be set with [`Band::set_net_free_side`]). The side is remembered per
+//! [`ObstacleId`] while the net is in the set given to [`Band::update`]: a net whose mesh
+//! changes keeps its side when it is updated in place ([`ObstacleSet::replace`]), and the
+//! entry of a removed net is dropped at the next update. A bubble on the free side is
 //! pushed away from the panel with `k_net e^{−(d − r_min)}`; a bubble that crossed the net is
 //! pulled back towards the free side with the saturated `k_net e^{−max(−1, −d − r_min)}`. This
 //! is the paper's "outside / inside the net" with "outside" read as "on the free side".
@@ -420,6 +423,12 @@ impl Band {
             .map(|(_, s)| *s)
     }
 
+    /// Number of nets whose free side the band remembers: at most the number of nets in the
+    /// set of the last update (entries of removed ids are dropped at the start of an update).
+    pub fn remembered_net_sides(&self) -> usize {
+        self.net_sides.len()
+    }
+
     /// Length of the band polyline \[m\].
     pub fn length(&self) -> f64 {
         self.bubbles
@@ -455,6 +464,11 @@ impl Band {
             seafloor,
             vehicle,
         };
+        // The free sides of nets that left the set are forgotten: the memory holds at most one
+        // entry per net of `obstacles` (a net that is replaced in place, `ObstacleSet::replace`,
+        // keeps its id and its side).
+        self.net_sides
+            .retain(|(id, _)| obstacles.get(*id).is_some());
         let mut flags = Flags::default();
         let waypoints_reached = self.rebase(vehicle);
         let mut iterations = 0;

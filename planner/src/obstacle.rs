@@ -642,6 +642,37 @@ impl ObstacleSet {
         self.set_pose(id, pose_from_translation_yaw(translation, yaw), velocity)
     }
 
+    /// Replaces the obstacle of `id` (shape, pose, velocity and kind) and keeps its id: for an
+    /// obstacle whose geometry changes while it is the same object (a net pen deforming in the
+    /// current and the waves). What the band remembers per obstacle id (a net's free side,
+    /// Eq. 31) then carries over, which a `remove` + `insert` (a new id) would lose.
+    /// Incremental BVH update; returns the old obstacle.
+    ///
+    /// # Errors
+    /// [`ObstacleError::UnknownId`] for a removed or foreign id, or the reason `obstacle` is
+    /// not valid ([`Obstacle::validate`]); the set is then unchanged.
+    pub fn replace(
+        &mut self,
+        id: ObstacleId,
+        obstacle: Obstacle,
+    ) -> Result<Obstacle, ObstacleError> {
+        if self.slot(id).is_none() {
+            return Err(ObstacleError::UnknownId);
+        }
+        obstacle.validate()?;
+        let aabb = obstacle.aabb().ok_or(ObstacleError::NotFinite)?;
+        let slot = &mut self.slots[id.index as usize];
+        let old = slot.obstacle.replace(obstacle);
+        // `insert` on an indexed leaf moves it (as in `set_pose`).
+        self.bvh.insert(aabb, id.index);
+        slot.indexed = true;
+        self.moves_since_refit += 1;
+        if self.moves_since_refit > 16.max(self.len / 4) {
+            self.refit();
+        }
+        old.ok_or(ObstacleError::UnknownId)
+    }
+
     /// Tightens the BVH after moves (called automatically; `O(n)`).
     pub fn refit(&mut self) {
         if !self.bvh.is_empty() {
@@ -824,6 +855,42 @@ mod tests {
         let o = Obstacle::trimesh(v.clone(), outward[..2].to_vec()).unwrap();
         assert!((o.distance(&Vec3::new(0.5, 0.5, 0.25)) - 0.25).abs() < 1e-12);
         assert!((o.distance(&Vec3::new(0.5, 0.5, -0.25)) - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn replace_keeps_the_id_and_moves_the_bvh_leaf() {
+        let mut set = ObstacleSet::new();
+        let a = set.insert(Obstacle::ball(Vec3::new(0.0, 0.0, 5.0), 1.0));
+        let b = set.insert(Obstacle::ball(Vec3::new(50.0, 0.0, 5.0), 1.0));
+        let old = set
+            .replace(
+                a,
+                Obstacle::cuboid(Vec3::new(20.0, 0.0, 5.0), Vec3::new(1.0, 1.0, 1.0), 0.0),
+            )
+            .unwrap();
+        assert!((old.distance(&Vec3::new(0.0, 0.0, 5.0)) + 1.0).abs() < 1e-12);
+        assert_eq!(set.len(), 2);
+        // The id is the same and queries see the new shape where it now is, not the old one.
+        assert!(set.get(a).unwrap().shape.as_cuboid().is_some());
+        let mut near_old = Vec::new();
+        set.for_each_near(&Vec3::new(0.0, 0.0, 5.0), 2.0, |id, _| near_old.push(id));
+        assert!(near_old.is_empty(), "{near_old:?}");
+        let (d, id) = set.clearance(&Vec3::new(17.0, 0.0, 5.0)).unwrap();
+        assert_eq!(id, a);
+        assert!((d - 2.0).abs() < 1e-9, "{d}");
+        // An invalid replacement or a stale id changes nothing.
+        assert_eq!(
+            set.replace(a, Obstacle::ball(Vec3::new(0.0, 0.0, 5.0), -1.0))
+                .err(),
+            Some(ObstacleError::NotPositive)
+        );
+        assert!(set.get(a).unwrap().shape.as_cuboid().is_some());
+        set.remove(b).unwrap();
+        assert_eq!(
+            set.replace(b, Obstacle::ball(Vec3::zeros(), 1.0)).err(),
+            Some(ObstacleError::UnknownId)
+        );
+        assert_eq!(set.len(), 1);
     }
 
     #[test]

@@ -301,6 +301,50 @@ fn band_inside_a_cylindrical_net_stays_inside() {
     assert!(sampled_clearance(band.bubbles(), o) > 0.0);
 }
 
+/// Issue 10 §1.3: a net whose mesh changes is replaced under its id and keeps the free side the
+/// band remembers, even while the vehicle is seen on the other side; the entries of nets that
+/// left the set are dropped, so the memory stays bounded when nets come and go.
+#[test]
+fn a_net_replaced_in_place_keeps_its_free_side_and_removed_nets_are_forgotten() {
+    let params = BandParams::simulation();
+    let mut obstacles = ObstacleSet::new();
+    let mut net = obstacles.insert(cylinder_net(10.0, 15.0, 48));
+    let inside = Vec3::new(8.0, 0.0, 7.0);
+    let goal = Vec3::new(7.0, 3.0, 7.0);
+    let mut band = Band::new(params, inside, &[goal]).unwrap();
+    band.update(inside, &obstacles, &Seafloor::None);
+    assert_eq!(band.net_free_side(net), Some(NetSide::Inside));
+    // The vehicle is now seen outside (an estimate across the panel); the net deforms.
+    let outside = Vec3::new(11.0, 0.0, 7.0);
+    for k in 1..=50 {
+        let old = obstacles
+            .replace(net, cylinder_net(10.0 + 0.01 * k as f64, 15.0, 48))
+            .unwrap();
+        assert_eq!(old.kind, seaband_planner::ObstacleKind::Net);
+        band.update(outside, &obstacles, &Seafloor::None);
+        assert_eq!(band.net_free_side(net), Some(NetSide::Inside), "update {k}");
+        assert_eq!(band.remembered_net_sides(), 1, "update {k}");
+    }
+    // The replaced mesh is what the set queries (radius 10.5 now).
+    let d = obstacles
+        .get(net)
+        .unwrap()
+        .distance(&Vec3::new(0.0, 0.0, 7.0));
+    assert!((d - 10.5).abs() < 0.05, "{d}");
+    // Removing and re-inserting (a new id each time) forgets the old entry: one per net.
+    for k in 0..50 {
+        obstacles.remove(net).unwrap();
+        net = obstacles.insert(cylinder_net(10.0, 15.0, 48));
+        band.update(outside, &obstacles, &Seafloor::None);
+        assert_eq!(band.remembered_net_sides(), 1, "re-insertion {k}");
+    }
+    // ... and a new net's free side is the vehicle's side at first sight.
+    assert_eq!(band.net_free_side(net), Some(NetSide::Outside));
+    obstacles.remove(net).unwrap();
+    band.update(outside, &obstacles, &Seafloor::None);
+    assert_eq!(band.remembered_net_sides(), 0);
+}
+
 #[test]
 fn a_band_that_crossed_the_net_is_pulled_back() {
     let params = BandParams::simulation();
