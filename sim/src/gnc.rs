@@ -25,7 +25,7 @@
 use std::time::Instant;
 
 use nalgebra::{Vector3, Vector4};
-use rapier3d_f64::prelude::{ColliderHandle, RigidBodyHandle};
+use rapier3d_f64::prelude::RigidBodyHandle;
 use seaband_autopilot::{
     ControlFeedback, ControlReference, Controller, Ekf, EkfState, HeadingReference,
     HeadingReferenceParams, Measurements, ModelPerturbation, VelocityReference,
@@ -751,36 +751,10 @@ pub fn run_world(
             && pen.deforming
             && k % ((NET_UPDATE_S / dt).round().max(1.0) as u64) == 0
         {
-            let cur = physics.environment.current.velocity_world();
-            let waves = physics.environment.waves.as_ref();
-            let wave_fn = |p: [f64; 3]| -> [f64; 3] {
-                match waves {
-                    // Below half the peak wavelength the orbital motion is < 5 % of the
-                    // surface's: skip it there (most of the net).
-                    Some(w)
-                        if p[2] < 0.5 * 9.81 * w.config.tp_s.powi(2) / core::f64::consts::TAU =>
-                    {
-                        // Particle displacement ≈ velocity / ω_p (linear waves).
-                        let k = w.kinematics(&Vector3::new(p[0], p[1], p[2]), t);
-                        let s = w.config.tp_s / core::f64::consts::TAU;
-                        [k.velocity.x * s, k.velocity.y * s, k.velocity.z * s]
-                    }
-                    _ => [0.0; 3],
-                }
-            };
-            pen.deform_into([cur.x, cur.y], Some(&wave_fn), verts);
-            let vs: Vec<Vec3> = verts.iter().map(|p| v3(*p)).collect();
-            if let Ok(net) = Obstacle::net(vs, pen.triangles().to_vec()) {
-                if let Some(c) =
-                    collider.and_then(|c: ColliderHandle| physics.rapier.colliders.get_mut(c))
-                {
-                    c.set_shape(net.shape.clone());
-                }
-                if let Some(id) = id {
-                    let _ = planner_obstacles.remove(*id);
-                    *id = planner_obstacles.insert(net);
-                }
-            }
+            // The planner's net is replaced in place: its id, and the band's memory of its
+            // free side, stay (issue 10 §1.3).
+            let planner = (*id).map(|id| (&mut planner_obstacles, id));
+            pen.follow_water(&mut physics, *collider, planner, t, verts);
         }
         physics.step();
         for c in physics.drain_contact_events() {

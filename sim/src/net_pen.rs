@@ -14,11 +14,33 @@
 //! * the swept bottom lifts by `0.3 |δ(z)| (z / z_tip)^{1/2}` (the cone rises
 //!   as it is dragged sideways);
 //! * waves add the water-particle displacement at the vertex (decaying with
-//!   depth) when a wave displacement function is given.
+//!   depth) when a wave displacement function is given: in a run the Airy
+//!   displacement of [`Waves::displacement`] (the time integral of the orbital
+//!   velocity, decaying as `e^{−k_i z}` like the kinematics), skipped below half
+//!   the peak wavelength ([`wave_cutoff_depth`], where it is < 5 % of the surface's).
+//!
+//! In a run the pen exists twice: as a fixed Rapier collider (contacts) and as a
+//! net of the planner's `ObstacleSet` (the band's Eq. 31). [`NetPen::follow_water`]
+//! deforms both once per update; the planner's net is replaced in place and keeps
+//! its `ObstacleId`, so the band's remembered free side of the net survives the
+//! update (a new id each second would reset it and grow the band's memory).
 //!
 //! The mesh is a wall of `rings` bands of `segments` quads down to the wall
 //! depth, then a cone to the tip, with every triangle's normal pointing out
 //! of the pen. It is open at the top (the collar), as a pen is.
+
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::ColliderHandle;
+use seaband_planner::{Obstacle, ObstacleId, ObstacleSet, Vec3};
+
+use crate::environment::Waves;
+use crate::physics::PhysicsWorld;
+
+/// Depth (m) below which the net's vertices skip the wave displacement: half the peak
+/// wavelength `λ_p/2 = g T_p²/(4π)`, where `e^{−k_p d} = e^{−π}` (4.3 % of the surface's).
+pub fn wave_cutoff_depth(waves: &Waves) -> f64 {
+    0.5 * crate::environment::waves::G_M_S2 * waves.config.tp_s.powi(2) / core::f64::consts::TAU
+}
 
 /// The net pen's geometry and deformation.
 #[derive(Debug, Clone, PartialEq)]
@@ -144,6 +166,47 @@ impl NetPen {
         }
     }
 
+    /// Deforms the pen for the water of `physics` at time `t_s` (s): the current and the
+    /// waves' Airy displacement (module docs), written into `vertices`; then gives the new
+    /// mesh to the Rapier collider `collider` and to the planner's net `planner` (set and
+    /// id), which is replaced in place under the same id ([`ObstacleSet::replace`]).
+    /// A mesh parry rejects (never for a finite pen) leaves both as they were.
+    pub fn follow_water(
+        &self,
+        physics: &mut PhysicsWorld,
+        collider: Option<ColliderHandle>,
+        planner: Option<(&mut ObstacleSet, ObstacleId)>,
+        t_s: f64,
+        vertices: &mut Vec<[f64; 3]>,
+    ) {
+        let cur = physics.environment.current.velocity_world();
+        let waves = physics.environment.waves.as_ref();
+        let cutoff = waves.map_or(0.0, wave_cutoff_depth);
+        let wave_fn = |p: [f64; 3]| -> [f64; 3] {
+            match waves {
+                Some(w) if p[2] < cutoff => {
+                    let d = w.displacement(&Vector3::new(p[0], p[1], p[2]), t_s);
+                    [d.x, d.y, d.z]
+                }
+                _ => [0.0; 3],
+            }
+        };
+        self.deform_into([cur.x, cur.y], Some(&wave_fn), vertices);
+        let vs: Vec<Vec3> = vertices
+            .iter()
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        let Ok(net) = Obstacle::net(vs, self.triangles.clone()) else {
+            return;
+        };
+        if let Some(c) = collider.and_then(|c| physics.rapier.colliders.get_mut(c)) {
+            c.set_shape(net.shape.clone());
+        }
+        if let Some((set, id)) = planner {
+            let _ = set.replace(id, net);
+        }
+    }
+
     /// Whether a point is inside the pen at rest (within the wall radius and above the cone).
     pub fn contains_at_rest(&self, p: [f64; 3]) -> bool {
         let r = ((p[0] - self.center[0]).powi(2) + (p[1] - self.center[1]).powi(2)).sqrt();
@@ -201,6 +264,77 @@ mod tests {
             let dot = n[0] * out[0] + n[1] * out[1] + n[2] * out[2].max(0.0);
             assert!(dot > 0.0, "triangle {t:?} points inward");
         }
+    }
+
+    /// Issue 10 §1.3: a run deforms the net once per simulated second; the planner's net keeps
+    /// its id, the band remembers one free side for it, and that side survives the updates.
+    #[test]
+    fn following_the_water_keeps_the_planners_net_and_the_bands_side() {
+        use crate::environment::{Current, CurrentModel, Environment, Waves, WavesConfig};
+        use crate::physics::{BodyKind, PhysicsConfig};
+        use seaband_planner::{Band, BandParams, NetSide, Seafloor};
+
+        let pen = pen();
+        let mut physics = PhysicsWorld::new(PhysicsConfig::default()).unwrap();
+        physics.environment = Environment {
+            current: Current {
+                speed_m_s: 0.2,
+                direction_rad: core::f64::consts::FRAC_PI_2,
+                model: CurrentModel::AppendixA,
+            },
+            waves: Some(Waves::new(&WavesConfig::default()).unwrap()),
+        };
+        let rest: Vec<Vec3> = pen
+            .rest_vertices()
+            .iter()
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        let net = Obstacle::net(rest, pen.triangles().to_vec()).unwrap();
+        let body = physics
+            .add_body("net", net.shape.clone(), net.pose, BodyKind::Fixed)
+            .unwrap();
+        let collider = physics.rapier.bodies[body].colliders().first().copied();
+        let mut set = ObstacleSet::new();
+        let id = set.insert(net);
+        // The vehicle inside the pen, 2 m from the wall: the inside is the free side.
+        let inside = Vec3::new(0.0, 23.0, 8.0);
+        let mut band = Band::new(
+            BandParams::simulation(),
+            inside,
+            &[Vec3::new(4.0, 22.0, 8.0)],
+        )
+        .unwrap();
+        band.update(inside, &set, &Seafloor::None);
+        assert_eq!(band.net_free_side(id), Some(NetSide::Inside));
+        // Then 60 simulated seconds in which the vehicle is seen 2 m outside (a band that
+        // crossed, an estimate across the panel): the side must not reset to "outside".
+        let outside = Vec3::new(0.0, 27.0, 8.0);
+        let probe = Vec3::new(0.0, 24.0, 8.0);
+        let d_rest = set.get(id).unwrap().distance(&probe);
+        let mut verts = Vec::new();
+        for second in 1..=60 {
+            let t = second as f64;
+            pen.follow_water(&mut physics, collider, Some((&mut set, id)), t, &mut verts);
+            band.update(outside, &set, &Seafloor::None);
+            assert_eq!(set.len(), 1, "t = {t}");
+            assert!(set.get(id).is_some(), "t = {t}: the net's id changed");
+            assert_eq!(band.remembered_net_sides(), 1, "t = {t}");
+            assert_eq!(band.net_free_side(id), Some(NetSide::Inside), "t = {t}");
+        }
+        // Both copies did follow the current: the east wall, 1 m east of the probe at rest,
+        // is swept east by c |U| U (8/25)^{3/2} = 0.36 m at 8 m depth.
+        let d_planner = set.get(id).unwrap().distance(&probe);
+        let c = &physics.rapier.colliders[collider.unwrap()];
+        let q = parry3d_f64::math::Vector::new(probe.x, probe.y, probe.z);
+        let d_rapier = (c.shared_shape().project_point(c.position(), q, true).point - q).length();
+        assert!(
+            d_planner > d_rest + 0.2,
+            "planner net {d_planner} vs rest {d_rest}"
+        );
+        assert!(
+            (d_rapier - d_planner).abs() < 1e-9,
+            "Rapier {d_rapier}, planner {d_planner}"
+        );
     }
 
     #[test]

@@ -30,7 +30,18 @@
 //! ```
 //!
 //! Above the mean surface (`z < 0`) the kinematics are those of `z = 0` (no
-//! exponential growth). The wave force is App. A's Morison form, applied in
+//! exponential growth).
+//!
+//! **Displacement.** A water particle whose mean position is the point moves by
+//! the time integral of the orbital velocity (linear Airy waves, same decay):
+//!
+//! ```text
+//! ξ_h = −Σ a_i e^{−k_i d} sin θ_i                         (along β)
+//! ξ_z = −Σ a_i e^{−k_i d} cos θ_i                         (NED z; −ζ at the surface)
+//! ```
+//!
+//! so that `∂ξ/∂t` is the velocity above ([`Waves::displacement`]; the net pen's
+//! vertices follow it, [`crate::net_pen`]). The wave force is App. A's Morison form, applied in
 //! [`crate::hydro`].
 
 use nalgebra::Vector3;
@@ -265,6 +276,32 @@ impl Waves {
             .sum()
     }
 
+    /// Displacement (m, world NED) at `t_s` (s) of the water particle whose mean position is
+    /// `p_world` (m, NED): the time integral of [`Self::kinematics`]' orbital velocity, with
+    /// the same depth decay (module docs, "Displacement"). Zero for non-finite input.
+    pub fn displacement(&self, p_world: &Vector3<f64>, t_s: f64) -> Vector3<f64> {
+        let along = p_world.x * self.cos_dir + p_world.y * self.sin_dir;
+        let depth = if p_world.z.is_finite() {
+            p_world.z.max(0.0)
+        } else {
+            0.0
+        };
+        let (mut xh, mut xz) = (0.0, 0.0);
+        for c in &self.components {
+            let theta = c.wavenumber_rad_m * along - c.omega_rad_s * t_s + c.phase_rad;
+            let (s, co) = theta.sin_cos();
+            let a = c.amplitude_m * (-c.wavenumber_rad_m * depth).exp();
+            xh -= a * s;
+            xz -= a * co;
+        }
+        let d = Vector3::new(xh * self.cos_dir, xh * self.sin_dir, xz);
+        if d.iter().all(|x| x.is_finite()) {
+            d
+        } else {
+            Vector3::zeros()
+        }
+    }
+
     /// Elevation, orbital velocity and local acceleration at `p_world` (m, NED) and `t_s` (s).
     pub fn kinematics(&self, p_world: &Vector3<f64>, t_s: f64) -> WaveKinematics {
         let along = p_world.x * self.cos_dir + p_world.y * self.sin_dir;
@@ -366,6 +403,47 @@ mod tests {
         assert!((dz + w.kinematics(&p0, t).velocity.z).abs() < 1e-6);
         // Waves travel towards +y (90°): horizontal velocity has no x part.
         assert!(w.kinematics(&p, t).velocity.x.abs() < 1e-12);
+    }
+
+    #[test]
+    fn displacement_is_the_integral_of_the_orbital_velocity() {
+        // A multi-component sea (64 components by default, H_s = 1 m, towards 30°).
+        let w = Waves::new(&WavesConfig {
+            hs_m: 1.0,
+            direction_rad: 30f64.to_radians(),
+            seed: 7,
+            ..WavesConfig::default()
+        })
+        .unwrap();
+        assert!(w.components().len() > 1);
+        let h = 1e-4;
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for p in [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(3.0, -2.0, 1.5),
+            Vector3::new(-40.0, 25.0, 6.0),
+            Vector3::new(12.0, 7.0, 14.0),
+        ] {
+            for i in 0..40 {
+                let t = 0.37 * i as f64;
+                let fd = (w.displacement(&p, t + h) - w.displacement(&p, t - h)) / (2.0 * h);
+                let v = w.kinematics(&p, t).velocity;
+                worst = worst.max((fd - v).norm());
+                scale = scale.max(v.norm());
+            }
+        }
+        // Central differences are O(h²ω³a) ≈ 1e-8 here; the old `velocity · T_p/2π` was
+        // a quarter period off (an error of the order of the velocity itself).
+        assert!(
+            worst < 1e-6 * scale.max(1.0),
+            "|dξ/dt − u| = {worst} (|u| up to {scale})"
+        );
+        // At the surface the vertical displacement is the elevation (NED: down = −ζ).
+        let t = 4.2;
+        let zeta = w.elevation(3.0, -2.0, t);
+        let d = w.displacement(&Vector3::new(3.0, -2.0, 0.0), t);
+        assert!((d.z + zeta).abs() < 1e-12, "{} vs {zeta}", d.z);
     }
 
     #[test]
