@@ -46,7 +46,9 @@
 //! Rapier mass is `m` and yaw inertia `I_z` of `M_RB` with the centre of mass at
 //! the body origin: [`HydroVehicle::body_builder`] builds such a body. Contacts
 //! change the velocity during the step; the next step starts from the velocity
-//! Rapier leaves, so the model sees the collision.
+//! Rapier leaves, so the model sees the collision. Rapier computes the contact
+//! impulse with this scalar `m` only, not with the added mass (see
+//! [`crate::physics`], "Contacts see the rigid-body mass only").
 //!
 //! # Environment forces
 //!
@@ -54,8 +56,23 @@
 //! `v_w` and acceleration `a_w`, world frame; rotated into the body frame by
 //! `R_z(ψ)ᵀ` at each RK4 stage):
 //!
-//! * App. A ([`CurrentModel::AppendixA`]): `τ_current = C(ν_c)ν_c + D(ν_c)ν_c`,
+//! * App. A ([`CurrentModel::AppendixA`]): `τ_current = −C_A(ν_c)ν_c + D(ν_c)ν_c`,
 //!   `τ_wave = ((B/W) M_RB + M_A) ν̇_w` (Morison form, Faltinsen 1990), `ν̇_w = [a_w; 0]`.
+//!   App. A prints `τ_c = C(ν_c)ν_c + D(ν_c)ν_c` with its own `C(ν)` (entries `+162 v`,
+//!   `−144 u` in the last column), which is the negative of Fossen's `C(ν)` that
+//!   seaband uses everywhere else (`seaband_vehicles`, "corrected" so that `νᵀC(ν)ν = 0`
+//!   holds with Eq. (1)'s signs). With the corrected `C` the printed formula would give
+//!   the Munk moment `+(m22 − m11) u_c v_c`, the wrong sign: a vehicle at rest in the
+//!   current moves through the water with `ν_r = −ν_c`, and the physical moment is
+//!   `−C_A(ν_r)ν_r = −(m22 − m11) u_c v_c` (turning it broadside, the relative-velocity
+//!   path below). `−C_A(ν_c)ν_c` is the printed `C(ν_c)ν_c` exactly for a rigid body with
+//!   equal surge and sway mass (then `C_RB(ν_c)ν_c = 0`, as `r_c = 0`), and both current
+//!   models give the same force on a vehicle at rest (issue 10 §1.8; test
+//!   `current_models_agree_on_a_vehicle_at_rest`). On a moving vehicle they differ, as the
+//!   paper's independent-force model is not Fossen's relative-velocity one: a vehicle
+//!   drifting with the current (`ν = ν_c`) feels `−2(m22 − m11) u_c v_c` in yaw from
+//!   App. A's form (its own `C(ν)ν` is in the absolute velocity) and nothing from the
+//!   relative one; the translational drift is the same in both.
 //! * Relative velocity ([`CurrentModel::RelativeVelocity`]): with `ν_r = ν − ν_c`
 //!   (`ν_c` = current + wave velocity), `τ_current + τ_wave = C(ν)ν + D(ν)ν −
 //!   C_RB(ν)ν − C_A(ν_r)ν_r − D(ν_r)ν_r + M_A ν̇_c + (B/W) M_RB [a_w; 0]`, where
@@ -223,7 +240,8 @@ impl HydroVehicle {
             CurrentModel::AppendixA => {
                 let c = rt * w.current;
                 let nu_c = Vector4::new(c.x, c.y, c.z, 0.0);
-                let tau_c = m.coriolis(&nu_c) * nu_c + m.damping(&nu_c) * nu_c;
+                // App. A's printed C(ν_c)ν_c, with seaband's (Fossen's) sign: module docs.
+                let tau_c = -(m.coriolis_added_mass(&nu_c) * nu_c) + m.damping(&nu_c) * nu_c;
                 let tau_w = (self.froude_krylov + m.m_a) * a_w4;
                 tau_c + tau_w
             }
@@ -412,6 +430,41 @@ mod tests {
         singular.m_rb = Matrix4::zeros();
         singular.m_a = Matrix4::zeros();
         assert!(HydroVehicle::new(singular, h).is_err());
+    }
+
+    #[test]
+    fn current_models_agree_on_a_vehicle_at_rest() {
+        // Issue 10 §1.8: a vehicle at rest in a current at 45° to its heading feels the same
+        // force (surge, sway, heave and the Munk yaw moment) in both current models.
+        let model = seaband_vehicles::builtin::argus_mini();
+        let mut bodies = RigidBodySet::new();
+        let h = bodies.insert(HydroVehicle::body_builder(&model, &Vector4::zeros()));
+        let hv = HydroVehicle::new(model.clone(), h).unwrap();
+        let speed = 0.5;
+        let rest = Vector4::zeros();
+        for psi in [0.0, 0.6, -2.3] {
+            let beta = psi + core::f64::consts::FRAC_PI_4;
+            let mut water = WaterState::still();
+            water.current_velocity = Vector3::new(speed * beta.cos(), speed * beta.sin(), 0.0);
+            water.current_model = CurrentModel::AppendixA;
+            let a = hv.environment_force(psi, &rest, &water);
+            water.current_model = CurrentModel::RelativeVelocity;
+            let r = hv.environment_force(psi, &rest, &water);
+            assert!(
+                (a - r).norm() < 1e-9,
+                "ψ = {psi}: App. A {a:?}, relative {r:?}"
+            );
+            // Body-frame current u_c = v_c = 0.5/√2; Munk moment −(m22 − m11) u_c v_c with the
+            // Argus' added mass 72 − 54 = 18 kg: −18 · 0.125 = −2.25 N·m (nose away from the flow
+            // line), and the drag D(ν_c)ν_c downstream.
+            let (m11, m22) = (model.m_a[(0, 0)], model.m_a[(1, 1)]);
+            let uc = speed * core::f64::consts::FRAC_1_SQRT_2;
+            assert!((a[3] + (m22 - m11) * uc * uc).abs() < 1e-9, "N = {}", a[3]);
+            assert!((a[3] + 2.25).abs() < 1e-9, "N = {}", a[3]);
+            let drag =
+                model.damping(&Vector4::new(uc, uc, 0.0, 0.0)) * Vector4::new(uc, uc, 0.0, 0.0);
+            assert!((a.fixed_rows::<3>(0) - drag.fixed_rows::<3>(0)).norm() < 1e-9);
+        }
     }
 
     #[test]

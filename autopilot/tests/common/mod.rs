@@ -132,7 +132,9 @@ impl Environment {
             );
             let (u, v) = to_body(n, e);
             let nu_c = Vector4::new(u, v, 0.0, 0.0);
-            tau += model.coriolis(&nu_c) * nu_c + model.damping(&nu_c) * nu_c;
+            // App. A's printed C(ν_c)ν_c is −C_A(ν_c)ν_c with Fossen's C (seaband-sim's
+            // `hydro` module docs, issue 10 §1.8): the Munk moment on a vehicle at rest.
+            tau += -(model.coriolis_added_mass(&nu_c) * nu_c) + model.damping(&nu_c) * nu_c;
         }
         if let Some(w) = &self.waves {
             let a = w.acceleration(&eta.fixed_rows::<3>(0).into_owned(), t);

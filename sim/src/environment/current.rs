@@ -6,8 +6,10 @@
 //! it into Eq. (1) are offered ([`CurrentModel`]):
 //!
 //! * [`CurrentModel::AppendixA`] (default): the paper's independent force
-//!   `τ_c = C(ν_c) ν_c + D(ν_c) ν_c`, with `ν_c` the current velocity in the
-//!   body frame. The vehicle's own `C(ν)ν + D(ν)ν` stays in terms of the
+//!   `τ_c = C(ν_c) ν_c + D(ν_c) ν_c` with App. A's printed `C`, i.e.
+//!   `−C_A(ν_c) ν_c + D(ν_c) ν_c` with the Fossen-signed `C` of the rest of seaband
+//!   (see [`crate::hydro`], "Environment forces"), `ν_c` the current velocity in the
+//!   body frame. On a vehicle at rest it is the relative-velocity force below. The vehicle's own `C(ν)ν + D(ν)ν` stays in terms of the
 //!   absolute velocity, which is what the paper estimates and controls.
 //! * [`CurrentModel::RelativeVelocity`]: Fossen's (2021, Ch. 10.3) relative-
 //!   velocity form, `M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g
@@ -26,7 +28,8 @@ use super::waves::WaveError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CurrentModel {
-    /// `τ_c = C(ν_c)ν_c + D(ν_c)ν_c` (App. A). Default.
+    /// `τ_c = C(ν_c)ν_c + D(ν_c)ν_c` (App. A, its printed `C`: `−C_A(ν_c)ν_c + D(ν_c)ν_c`
+    /// with Fossen's). Default.
     #[default]
     AppendixA,
     /// Relative-velocity form `ν_r = ν − ν_c` (Fossen 2021, Ch. 10.3).
