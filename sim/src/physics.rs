@@ -6,6 +6,24 @@
 //! Eq. (1), applied by the plugin). The physics rate is configurable
 //! ([`PhysicsConfig::dt_s`], default 0.01 s = 100 Hz).
 //!
+//! # Contacts see the rigid-body mass only (a limitation)
+//!
+//! Rapier's contact solver, which computes every contact impulse in
+//! [`PhysicsWorld::step`], knows a body's mass as one scalar (isotropic) and
+//! its inertia tensor. A vehicle's body carries the rigid-body part of Eq. (1),
+//! `m` and `I_z` of `M_RB` ([`HydroVehicle::body_builder`]): for the Argus
+//! 90 kg and 13 kg·m², while `M = M_RB + M_A` is 144, 162, 450 kg and
+//! 18.2 kg·m² in surge, sway, heave and yaw. An impulse `J` from a contact
+//! therefore changes the vehicle's velocity by `J/m`, not `M⁻¹J`: 1.6× (surge),
+//! 1.8× (sway), 5× (heave) and 1.4× (yaw) too much, and in a collision with a
+//! free body the vehicle takes a larger share of the velocity change than the
+//! water around it would let it. The hydrodynamic plugin starts the next step
+//! from the velocity Rapier leaves, so the model sees the collision, but not its
+//! added-mass inertia. Collision *detection* (events, times, positions) is not
+//! affected; impulse magnitudes and post-contact velocities are. Pinned by the
+//! test `contacts_see_the_rigid_body_mass_not_the_added_mass`
+//! (`sim/tests/physics_contacts.rs`).
+//!
 //! ```
 //! use nalgebra::Vector4;
 //! use seaband_sim::physics::{PhysicsConfig, PhysicsWorld};

@@ -186,3 +186,66 @@ fn a_heightfield_seafloor_is_hit_where_it_is_shallow() {
     let invalid = Seafloor::Flat { depth_m: f64::NAN };
     assert!(w.add_seafloor(&invalid).is_err());
 }
+
+/// Issue 10 §1.12: Rapier's contact solver knows the vehicle's rigid-body mass `m` of `M_RB`
+/// (isotropic, 90 kg for the Argus), not `M = M_RB + M_A` (144 kg in surge). Pinned here: the
+/// body's mass and inertia, and the consequence for a collision with a free body.
+#[test]
+fn contacts_see_the_rigid_body_mass_not_the_added_mass() {
+    let mut model = builtin::argus_mini();
+    let m11 = model.mass_matrix()[(0, 0)];
+    assert_eq!((model.mass_kg(), m11), (90.0, 144.0));
+    // No damping and neutral buoyancy: between contacts the vehicle coasts, so its speed after
+    // the hit is the one the contact gave it.
+    model.d_linear = Vector4::zeros();
+    model.d_quadratic = Vector4::zeros();
+    model.buoyancy_n = model.weight_n;
+    let mut w = PhysicsWorld::new(PhysicsConfig::default()).unwrap();
+    let id = w
+        .add_vehicle("argus", model, &Vector4::new(0.0, 0.0, 5.0, 0.0))
+        .unwrap();
+    // A 90 kg ball (no hydrodynamics) at 1 m/s hits the bow head-on along −x.
+    let radius: f64 = 0.2;
+    let density = 90.0 / (4.0 / 3.0 * core::f64::consts::PI * radius.powi(3));
+    let ball = w
+        .add_body(
+            "ball",
+            SharedShape::ball(radius),
+            Pose::from_translation(Vector::new(1.5, 0.0, 5.0)),
+            BodyKind::Dynamic { density },
+        )
+        .unwrap();
+    // Rapier computes the bodies' mass properties in its first step.
+    w.step();
+    let rb = &w.rapier.bodies[w.vehicle_body(id).unwrap()];
+    assert!((rb.mass() - 90.0).abs() < 1e-9, "Rapier mass {}", rb.mass());
+    let iz = rb.mass_properties().local_mprops.principal_inertia().z;
+    assert!((iz - 13.0).abs() < 1e-9, "Rapier I_z {iz}");
+    let m_ball = w.rapier.bodies[ball].mass();
+    assert!((m_ball - 90.0).abs() < 1e-6, "{m_ball}");
+    w.rapier.bodies[ball].set_linvel(Vector::new(-1.0, 0.0, 0.0), true);
+    let mut events = Vec::new();
+    for _ in 0..300 {
+        w.step();
+        events.extend(w.drain_contact_events());
+    }
+    assert!(
+        events.iter().any(|e| e.started && e.body_b == "ball"),
+        "{events:?}"
+    );
+    let u = w.vehicle_state(id).unwrap().nu[0];
+    let u_ball = w.rapier.bodies[ball].linvel().x;
+    // An inelastic hit (Rapier's default restitution 0) shares the momentum with the masses
+    // Rapier knows: u = m_b v0 / (m_b + m) = −0.5 m/s. With the surge added mass the water would
+    // allow only m_b v0 / (m_b + M11) = −0.385 m/s.
+    let with_rapier_mass = -m_ball / (m_ball + 90.0);
+    let with_added_mass = -m_ball / (m_ball + m11);
+    println!(
+        "vehicle u = {u:.4} m/s, ball {u_ball:.4} m/s; m: {with_rapier_mass:.4}, M11: {with_added_mass:.4}"
+    );
+    assert!((u - with_rapier_mass).abs() < 0.02, "u = {u}");
+    assert!((u - with_added_mass).abs() > 0.1, "u = {u}");
+    // Momentum is conserved with Rapier's masses.
+    let p = 90.0 * u + m_ball * u_ball;
+    assert!((p + m_ball).abs() < 0.02 * m_ball, "momentum {p}");
+}
