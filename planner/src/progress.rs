@@ -15,7 +15,7 @@
 //! waypoint, a new mission and a reseeded band restart the window ([`ProgressMonitor::reset`]).
 //!
 //! Time is whatever the caller feeds in `dt_s` (simulated seconds in the simulator), so the
-//! result is deterministic. At 10 Hz the defaults are 100 updates (no progress) and 30
+//! result is deterministic. At 10 Hz the defaults are 300 updates (no progress) and 30
 //! updates (blocked).
 
 use crate::band::{Band, BandStatus, UpdateReport};
@@ -26,8 +26,11 @@ use crate::params::ParamsError;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ProgressParams {
-    /// Length of the no-progress window \[s\]. > 0. Default: 10 s (100 updates at 10 Hz; at
-    /// the field preset's slowest commanded speed, 0.05 m/s, the vehicle covers 0.5 m in it).
+    /// Length of the no-progress window \[s\]. > 0. Default: 30 s (300 updates at 10 Hz; at
+    /// the field preset's slowest commanded speed, 0.05 m/s, the vehicle covers 1.5 m in it).
+    /// 10 s flagged the paper's field case 6.2.2 as stuck ten times in the simulator (the
+    /// vehicle diving under O1 against the current makes little along-band progress for
+    /// 10-20 s), and each false alarm replaced the paper's band by a global path.
     pub window_s: f64,
     /// Decrease of the along-band distance to the waypoint that counts as progress \[m\]. > 0.
     /// Default: 0.25 m.
@@ -41,7 +44,7 @@ pub struct ProgressParams {
 impl Default for ProgressParams {
     fn default() -> Self {
         Self {
-            window_s: 10.0,
+            window_s: 30.0,
             min_progress_m: 0.25,
             blocked_s: 3.0,
         }
@@ -237,7 +240,7 @@ mod tests {
         let p = ProgressParams::default();
         assert_eq!(
             (p.window_s, p.min_progress_m, p.blocked_s),
-            (10.0, 0.25, 3.0)
+            (30.0, 0.25, 3.0)
         );
         assert!(p.validate().is_ok());
         assert!(

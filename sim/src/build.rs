@@ -9,6 +9,7 @@ use nalgebra::Vector4;
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::shape::SharedShape;
 use seaband_autopilot::{EkfParams, GstaParams, PiSlidingModeParams};
+use seaband_planner::global::FallbackParams;
 use seaband_planner::guidance::GuidanceParams;
 use seaband_planner::{
     BandParams, HeightGrid, Obstacle, ObstacleKind, Seafloor, Vec3, pose_from_translation_yaw,
@@ -98,6 +99,9 @@ pub struct BuiltWorld {
     pub planner_enabled: bool,
     /// Band parameters.
     pub band: BandParams,
+    /// The global fallback (`[planner] fallback`; `enabled = false` keeps the paper's band
+    /// alone, with the stuck detector still reporting).
+    pub fallback: FallbackParams,
     /// Guidance parameters.
     pub guidance: GuidanceParams,
     /// Controller.
@@ -437,6 +441,10 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         start_heading: f.vehicle.heading_deg.to_radians(),
         planner_enabled: f.planner.enabled.unwrap_or(true),
         band,
+        fallback: FallbackParams {
+            enabled: f.planner.fallback.unwrap_or(true),
+            ..FallbackParams::default()
+        },
         guidance,
         controller,
         estimator,

@@ -31,9 +31,11 @@ use seaband_autopilot::{
     HeadingReferenceParams, Measurements, ModelPerturbation, VelocityReference,
     VelocityReferenceParams, unwrap_towards, wrap_angle,
 };
+use seaband_planner::global::Fallback;
 use seaband_planner::guidance::guidance;
 use seaband_planner::{
-    Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Seafloor, Vec3, pose_from_translation_yaw,
+    Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Progress, Seafloor, UpdateReport, Vec3,
+    pose_from_translation_yaw,
 };
 
 use crate::build::{BuiltWorld, ControllerChoice, EstimatorChoice};
@@ -290,6 +292,12 @@ pub fn run_world(
     let start = v3(built.start);
     let mut band = Band::new(built.band.clone(), start, &waypoints)
         .map_err(|e| setup("the band")(e.to_string()))?;
+    // Issue 13: stuck detection + global search + reseed, after every band update. With
+    // `[planner] fallback = false` only the stuck detector runs (the paper's band alone).
+    let mut fallback = Fallback::new(built.fallback.clone())
+        .map_err(|e| setup("the global fallback")(e.to_string()))?;
+    let mut was_stuck = false;
+    let mut was_holding = false;
     let empty = ObstacleSet::new();
     let no_floor = Seafloor::None;
     let mut thrusters =
@@ -562,11 +570,61 @@ pub fn run_world(
                 }
             } else if done_at.is_none() {
                 let wall = Instant::now();
-                let report = if built.planner_enabled {
+                let mut report = if built.planner_enabled {
                     band.update(nav_p, &planner_obstacles, &built.seafloor)
                 } else {
                     band.update(nav_p, &empty, &no_floor)
                 };
+                if built.planner_enabled {
+                    let fb = fallback.step(
+                        built.gnc_dt,
+                        &mut band,
+                        &report,
+                        &planner_obstacles,
+                        &built.seafloor,
+                    );
+                    let stuck = matches!(fb.progress, Progress::Stuck { .. });
+                    metrics.planner.stuck += u64::from(stuck);
+                    if stuck && !was_stuck {
+                        let msg = format!("planner stuck: {:?}", fb.progress);
+                        emit(&mut events, &mut sink, t, EventLevel::Warn, "planner", msg);
+                    }
+                    was_stuck = stuck;
+                    if let Some(r) = fb.reseeded {
+                        // The reseed's report supersedes the update's, but the waypoints the
+                        // update popped stay popped.
+                        let popped = report.waypoints_reached;
+                        report = UpdateReport {
+                            waypoints_reached: popped,
+                            ..r
+                        };
+                        if !fb.holding {
+                            metrics.planner.reseeds += 1;
+                            let msg = format!(
+                                "band reseeded along a global path ({} bubbles)",
+                                r.bubbles
+                            );
+                            emit(&mut events, &mut sink, t, EventLevel::Info, "planner", msg);
+                        }
+                    }
+                    metrics.planner.held += u64::from(fb.holding);
+                    if fb.holding != was_holding {
+                        let msg = if fb.holding {
+                            "band held on the global path (the paper's band relapsed)"
+                        } else {
+                            "band released from the global path"
+                        };
+                        emit(
+                            &mut events,
+                            &mut sink,
+                            t,
+                            EventLevel::Warn,
+                            "planner",
+                            msg.into(),
+                        );
+                    }
+                    was_holding = fb.holding;
+                }
                 planner_us = wall.elapsed().as_secs_f64() * 1e6;
                 metrics.planner_time(planner_us);
                 metrics.planner.updates += 1;

@@ -97,6 +97,12 @@ pub struct PlannerStats {
     pub insertions: u64,
     /// Total removals.
     pub removals: u64,
+    /// Updates the stuck detector flagged (issue 13 §1).
+    pub stuck: u64,
+    /// Reseeds of the band along a global path (issue 13 §2).
+    pub reseeds: u64,
+    /// Updates with the band held on a global path (the fallback's relapse rule).
+    pub held: u64,
 }
 
 /// Wall-clock figures (not deterministic; reported separately).

@@ -163,6 +163,13 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
         t.planner_median_us,
         t.planner_max_us
     );
+    if p.stuck + p.reseeds + p.held > 0 {
+        let _ = writeln!(
+            s,
+            "               fallback: stuck at {} updates, {} reseed(s) along a global path, held at {}",
+            p.stuck, p.reseeds, p.held
+        );
+    }
     let _ = writeln!(
         s,
         "  speed        {:.3} s wall, {:.0}× real time",

@@ -222,3 +222,37 @@ fn the_docking_vessel_forces_a_replan() {
         "the vessel should force a replan: the band departs only {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m)"
     );
 }
+
+#[test]
+fn without_the_fallback_the_stuck_worlds_are_reported_and_never_ok() {
+    // Issue 13 §5: each stuck world passes with the global fallback (the world test above);
+    // its sibling with `fallback = false` (the paper's band alone) must be reported stuck
+    // or blocked, never Ok, and must not reach the waypoint. 150 s is far beyond the stuck
+    // detector's window; the full duration only repeats the same blocked updates.
+    for name in ["stuck-u-trap", "stuck-rope-wall", "stuck-under-keel"] {
+        let path = seaband_tests::workspace().join(format!("worlds/{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("[planner]\n") && text.contains("\nduration_s = "));
+        let duration = text
+            .lines()
+            .find(|l| l.starts_with("duration_s = "))
+            .unwrap()
+            .to_string();
+        let alone = text
+            .replacen("[planner]\n", "[planner]\nfallback = false\n", 1)
+            .replacen(&duration, "duration_s = 150", 1);
+        let world =
+            seaband_sim::scenario::parse_world(&alone, &path).unwrap_or_else(|e| panic!("{e}"));
+        let built = build(&world).unwrap();
+        assert!(!built.fallback.enabled);
+        let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+        let p = &out.metrics.planner;
+        assert_eq!(p.ok, 0, "{name}: the band alone must never be Ok: {p:?}");
+        assert!(p.stuck > 0, "{name}: the stuck detector must report: {p:?}");
+        assert_eq!(p.reseeds + p.held, 0, "{name}: nothing may reseed: {p:?}");
+        assert!(
+            !out.metrics.mission_complete,
+            "{name}: the band alone should not reach the waypoint"
+        );
+    }
+}

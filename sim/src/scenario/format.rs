@@ -124,6 +124,11 @@ pub struct PlannerSection {
     /// waypoint (for open-loop and avoidance-disabled runs). Default `true`.
     #[serde(default)]
     pub enabled: Option<bool>,
+    /// The global fallback of issue 13: stuck detection, a global search on the same
+    /// geometry, and a reseed of the band along the path it finds. `false` keeps the
+    /// paper's band alone (the stuck detector still reports). Default `true`.
+    #[serde(default)]
+    pub fallback: Option<bool>,
     /// Field overrides of the preset.
     #[serde(flatten)]
     pub overrides: toml::Table,
