@@ -104,6 +104,9 @@ pub struct BuiltWorld {
     pub controller: ControllerChoice,
     /// Estimator.
     pub estimator: EstimatorChoice,
+    /// Relative error of the controller's nominal model (`[controller] model_error`;
+    /// default the estimator's, see [`crate::gnc::nominal_model`]).
+    pub controller_model_error: f64,
     /// Simulated sensors (used by the EKF).
     pub sensors: crate::sensors::SensorsConfig,
     /// Whether obstacles are seen through USBL tracking.
@@ -261,6 +264,21 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
             None
         }
     };
+    let estimator_model_error = match &estimator {
+        Some(EstimatorChoice::Ekf { model_error, .. }) => *model_error,
+        _ => 0.0,
+    };
+    let controller_model_error = f
+        .controller
+        .model_error
+        .unwrap_or(estimator_model_error);
+    if !(0.0..0.9).contains(&controller_model_error) {
+        errors.push(err(
+            "controller.model_error",
+            format!("{controller_model_error} is outside [0, 0.9)"),
+            "a relative perturbation of the controller's model, e.g. 0.1 for ±10 %",
+        ));
+    }
     let track_obstacles_by_usbl = match f.estimator.obstacles.as_deref().unwrap_or("truth") {
         "truth" => false,
         "usbl" => true,
@@ -420,6 +438,7 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         guidance,
         controller,
         estimator,
+        controller_model_error,
         sensors,
         track_obstacles_by_usbl,
         obstacles,

@@ -27,10 +27,11 @@ use std::time::Instant;
 use nalgebra::{Vector3, Vector4};
 use rapier3d_f64::prelude::{ColliderHandle, RigidBodyHandle};
 use seaband_autopilot::{
-    ControlFeedback, ControlReference, Controller, Ekf, EkfState, HeadingReference,
-    HeadingReferenceParams, Measurements, ModelPerturbation, VelocityReference,
-    VelocityReferenceParams, unwrap_towards, wrap_angle,
+    AutopilotError, ControlFeedback, ControlReference, Controller, Ekf, EkfState,
+    HeadingReference, HeadingReferenceParams, HistoryParams, Measurements, ModelPerturbation,
+    VelocityReference, VelocityReferenceParams, unwrap_towards, wrap_angle,
 };
+use seaband_vehicles::VehicleModel;
 use seaband_planner::guidance::guidance;
 use seaband_planner::{
     Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Seafloor, Vec3, pose_from_translation_yaw,
@@ -191,6 +192,64 @@ fn yaw_quat(yaw: f64) -> [f64; 4] {
     [0.0, 0.0, s, c]
 }
 
+/// The nominal model a controller or the estimator is given instead of the
+/// plant (issue 10 §1.7): `plant` with a relative error `model_error` = e on
+/// every DOF — added mass × (1 + e), linear damping × (1 − e), quadratic
+/// damping × (1 + e) — the perturbation the EKF has always used
+/// ([`ModelPerturbation`]). `e = 0` is the plant itself.
+pub fn nominal_model(plant: &VehicleModel, model_error: f64) -> Result<VehicleModel, AutopilotError> {
+    ModelPerturbation {
+        added_mass_scale: Vector4::repeat(1.0 + model_error),
+        linear_damping_scale: Vector4::repeat(1.0 - model_error),
+        quadratic_damping_scale: Vector4::repeat(1.0 + model_error),
+        buoyancy_offset_n: 0.0,
+    }
+    .apply(plant)
+}
+
+/// The models a run gives its controller and its estimator: neither is the
+/// plant unless its model error is 0. By default the controller's is the
+/// estimator's ([`BuiltWorld::controller_model_error`]).
+#[derive(Debug, Clone)]
+pub struct NominalModels {
+    /// The low-level controller's `M̂, D̂, Ĉ, ĝ`.
+    pub controller: VehicleModel,
+    /// The EKF's, if the world runs one.
+    pub estimator: Option<VehicleModel>,
+}
+
+/// The [`NominalModels`] of `built`.
+pub fn nominal_models(built: &BuiltWorld) -> Result<NominalModels, RunError> {
+    let controller = nominal_model(&built.vehicle, built.controller_model_error)
+        .map_err(|e| setup("the controller's model")(e.to_string()))?;
+    let estimator = match &built.estimator {
+        EstimatorChoice::Truth => None,
+        EstimatorChoice::Ekf { model_error, .. } => Some(
+            nominal_model(&built.vehicle, *model_error)
+                .map_err(|e| setup("the EKF model")(e.to_string()))?,
+        ),
+    };
+    Ok(NominalModels {
+        controller,
+        estimator,
+    })
+}
+
+/// The EKF's out-of-sequence history for sensors whose largest latency is
+/// `max_latency_s` (s), at GNC step `gnc_dt` (s): long enough to fuse the
+/// oldest sample at its own time ([`Ekf::update_at`]), off without latency.
+pub fn ekf_history(max_latency_s: f64, gnc_dt: f64) -> HistoryParams {
+    if max_latency_s <= 0.0 {
+        return HistoryParams::disabled();
+    }
+    HistoryParams {
+        // One GNC step of margin: a sample is `max_latency_s` old when it arrives.
+        max_latency_s: max_latency_s + gnc_dt,
+        max_steps: (max_latency_s / gnc_dt).ceil() as usize + 3,
+        ..HistoryParams::default()
+    }
+}
+
 /// Runs a world to the end and evaluates its expectations.
 pub fn run_world(
     world: &LoadedWorld,
@@ -296,12 +355,15 @@ pub fn run_world(
         ThrusterSystem::new(&built.vehicle).map_err(|e| setup("the thrusters")(e.to_string()))?;
     let mut open_loop = None;
     let mut open_loop_thrusters = None;
+    // Neither the controller nor the EKF is given the plant (issue 10 §1.7).
+    let models = nominal_models(built)?;
     let mut controller = match &built.controller {
         ControllerChoice::Gsta(p) => Some(
-            Controller::gsta(*p, &built.vehicle).map_err(|e| setup("the GSTA")(e.to_string()))?,
+            Controller::gsta(*p, &models.controller)
+                .map_err(|e| setup("the GSTA")(e.to_string()))?,
         ),
         ControllerChoice::PiSlidingMode(p) => Some(
-            Controller::pi_sliding_mode(*p, &built.vehicle)
+            Controller::pi_sliding_mode(*p, &models.controller)
                 .map_err(|e| setup("the PI/sliding-mode controller")(e.to_string()))?,
         ),
         ControllerChoice::OpenLoop(s) => {
@@ -318,33 +380,28 @@ pub fn run_world(
     let mut head_ref =
         HeadingReference::new(HeadingReferenceParams::default(), built.start_heading)
             .map_err(|e| setup("the heading reference")(e.to_string()))?;
-    let (mut ekf, mut sensors) = match &built.estimator {
-        EstimatorChoice::Truth => (None, None),
-        EstimatorChoice::Ekf {
-            params,
-            model_error,
-        } => {
-            let e = *model_error;
-            let perturbed = ModelPerturbation {
-                added_mass_scale: Vector4::repeat(1.0 + e),
-                linear_damping_scale: Vector4::repeat(1.0 - e),
-                quadratic_damping_scale: Vector4::repeat(1.0 + e),
-                buoyancy_offset_n: 0.0,
-            }
-            .apply(&built.vehicle)
-            .map_err(|e| setup("the EKF model")(e.to_string()))?;
+    let (mut ekf, mut sensors) = match (&built.estimator, &models.estimator) {
+        (EstimatorChoice::Ekf { params, .. }, Some(nominal)) => {
+            // Late samples are fused at the time they were taken (issue 10 §1.10):
+            // the history covers the largest latency of the world's sensors.
+            let mut params = **params;
+            params.history = ekf_history(built.sensors.max_latency_s(), built.gnc_dt);
             let mut ekf =
-                Ekf::new(&perturbed, **params).map_err(|e| setup("the EKF")(e.to_string()))?;
-            ekf.reset(&EkfState {
-                eta: eta0,
-                nu: Vector4::zeros(),
-                bias: Vector4::zeros(),
-            })
+                Ekf::new(nominal, params).map_err(|e| setup("the EKF")(e.to_string()))?;
+            ekf.reset_at(
+                0.0,
+                &EkfState {
+                    eta: eta0,
+                    nu: Vector4::zeros(),
+                    bias: Vector4::zeros(),
+                },
+            )
             .map_err(|e| setup("the EKF")(e.to_string()))?;
             let suite = SensorSuite::new(&built.sensors, seed)
                 .map_err(|e| setup("the sensors")(e.to_string()))?;
             (Some(ekf), Some(suite))
         }
+        _ => (None, None),
     };
 
     // Metrics.
@@ -371,7 +428,8 @@ pub fn run_world(
             _ => None,
         })
         .collect();
-    let mut metrics = MetricsRecorder::new(&built.mission, &targets, &passes);
+    let mut metrics =
+        MetricsRecorder::new(&built.mission, built.acceptance_radius, &targets, &passes);
     let pass_index: Vec<Option<usize>> = obstacles
         .iter()
         .map(|o| passes.iter().position(|(n, _)| n == &o.name))
@@ -419,6 +477,17 @@ pub fn run_world(
         let Some(truth) = physics.vehicle_state(vid) else {
             return Err(RunError::Physics("the vehicle body disappeared".into()));
         };
+        // The sensors' truth history is kept at the physics rate, so a latency is
+        // not rounded up to a GNC step (issue 10 §1.10).
+        if let Some(suite) = sensors.as_mut() {
+            suite.record_truth(
+                t,
+                &TruthState {
+                    eta: truth.eta,
+                    nu: truth.nu,
+                },
+            );
+        }
 
         // ---- GNC step -------------------------------------------------------------------
         if k % gnc_every == 0 {
@@ -438,18 +507,35 @@ pub fn run_world(
                             format!("EKF prediction skipped: {e}"),
                         );
                     }
-                    let m: Measurements = suite.sample(
-                        t,
-                        &TruthState {
-                            eta: truth.eta,
-                            nu: truth.nu,
-                        },
-                    );
-                    sensor_watch.observe(t, &m, &mut |level, text| {
+                    // Each group is fused at the time it was taken, oldest first.
+                    let groups = suite.sample_timed(t);
+                    let mut arrived = Measurements::default();
+                    for g in &groups {
+                        let n = g.measurements;
+                        arrived.usbl_xy = arrived.usbl_xy.or(n.usbl_xy);
+                        arrived.depth = arrived.depth.or(n.depth);
+                        arrived.heading = arrived.heading.or(n.heading);
+                        arrived.dvl_uvw = arrived.dvl_uvw.or(n.dvl_uvw);
+                        arrived.gyro_r = arrived.gyro_r.or(n.gyro_r);
+                    }
+                    sensor_watch.observe(t, &arrived, &mut |level, text| {
                         emit(&mut events, &mut sink, t, level, "sensor", text)
                     });
-                    if !m.is_empty() {
-                        let outcome = ekf.update(&m);
+                    for g in groups.iter().filter(|g| !g.measurements.is_empty()) {
+                        let outcome = ekf.update_at(g.taken_s, &g.measurements);
+                        if outcome.too_old.usbl {
+                            emit(
+                                &mut events,
+                                &mut sink,
+                                t,
+                                EventLevel::Warn,
+                                "sensor",
+                                format!(
+                                    "USBL fix taken at {:.2} s is older than the EKF history",
+                                    g.taken_s
+                                ),
+                            );
+                        }
                         if outcome.gated.usbl {
                             emit(
                                 &mut events,
@@ -471,6 +557,9 @@ pub fn run_world(
             };
             let nav_p = Vec3::new(nav_eta[0], nav_eta[1], nav_eta[2]);
             let nav_psi = nav_eta[3];
+            if ekf.is_some() {
+                metrics.estimate_sample(arr(&nav_p), [truth.eta[0], truth.eta[1], truth.eta[2]]);
+            }
 
             // Obstacles as the planner sees them.
             for o in &mut obstacles {
@@ -528,7 +617,13 @@ pub fn run_world(
                 while reached < built.mission.len() {
                     let wp = v3(built.mission[reached]);
                     if (wp - v3(st.position)).norm() <= built.acceptance_radius {
-                        let text = metrics.mark_reached(&mut reached, &built.mission, t);
+                        let text = metrics.mark_reached(
+                            &mut reached,
+                            &built.mission,
+                            t,
+                            st.position,
+                            st.position,
+                        );
                         emit(
                             &mut events,
                             &mut sink,
@@ -603,9 +698,17 @@ pub fn run_world(
                     );
                     last_status = status;
                 }
+                // The vehicle pops waypoints on its own navigation estimate; the
+                // metrics judge them on the truth (issue 10 §1.2).
                 for _ in 0..report.waypoints_reached {
                     if reached < built.mission.len() {
-                        let text = metrics.mark_reached(&mut reached, &built.mission, t);
+                        let text = metrics.mark_reached(
+                            &mut reached,
+                            &built.mission,
+                            t,
+                            arr(&nav_p),
+                            [truth.eta[0], truth.eta[1], truth.eta[2]],
+                        );
                         emit(
                             &mut events,
                             &mut sink,
@@ -660,6 +763,12 @@ pub fn run_world(
                 let row = schedule.iter().rev().find(|r| r[0] <= t).copied();
                 row.map_or(Vector4::zeros(), |r| Vector4::new(r[1], r[2], r[3], r[4]))
             } else if let Some(c) = controller.as_mut() {
+                metrics.tracking_sample([
+                    truth.nu[0] - reference.v_d.x,
+                    truth.nu[1] - reference.v_d.y,
+                    truth.nu[2] - reference.v_d.z,
+                    wrap_angle(truth.eta[3] - reference.psi_d),
+                ]);
                 c.update(gdt, &feedback, &reference)
                     .unwrap_or(Vector4::zeros())
             } else {
@@ -810,8 +919,8 @@ pub fn run_world(
                 "the vehicle state became non-finite at t = {t:.3} s"
             )));
         }
-        metrics.vehicle_position(arr(&p));
         let t_after = t + dt;
+        metrics.vehicle_position(t_after, arr(&p));
         for (i, o) in obstacles.iter().enumerate() {
             let pose = pose_from_translation_yaw(v3(o.placement.position), o.placement.yaw);
             let d = signed_distance(&o.shape, &pose, &p);

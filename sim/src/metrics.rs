@@ -6,6 +6,16 @@
 //! 15 and 18. Collisions are Rapier contacts between the vehicle's collider
 //! and anything else.
 //!
+//! Waypoints are judged on the **true** position (issue 10 §1.2). The vehicle
+//! pops a waypoint when its own navigation (the EKF estimate in field worlds,
+//! the truth elsewhere) is within the acceptance radius, as a real vehicle
+//! must; a waypoint counts as *reached* only if the true position came within
+//! the acceptance radius while it was the vehicle's target (from the pop of
+//! the previous waypoint to its own pop, or the end of the run). Both are
+//! reported: [`WaypointMetric::reached_at_s`] (truth) and
+//! [`WaypointMetric::popped_at_s`] (the vehicle's own decision), with the
+//! estimation error at the pop.
+//!
 //! Everything here is a deterministic function of the world and the seed,
 //! except [`Timing`] (wall-clock figures), which is kept apart so that
 //! `seaband run --json` is byte-identical for the same inputs.
@@ -21,10 +31,52 @@ pub struct WaypointMetric {
     pub index: usize,
     /// Waypoint position (m, NED).
     pub position: [f64; 3],
-    /// When the planner popped it (s), if it did.
+    /// When the true position first came within the acceptance radius while this
+    /// was the vehicle's target (s); `None` = not reached.
     pub reached_at_s: Option<f64>,
-    /// Closest the vehicle came (m).
+    /// When the vehicle popped it on its own navigation estimate (s), if it did.
+    pub popped_at_s: Option<f64>,
+    /// Distance from the true position to the waypoint when it was popped (m).
+    pub true_distance_at_pop_m: Option<f64>,
+    /// Distance from the navigation estimate to the true position when it was popped (m).
+    pub estimate_error_at_pop_m: Option<f64>,
+    /// Closest the vehicle (true position) came while this was its target (m).
+    pub closest_as_target_m: f64,
+    /// Closest the vehicle (true position) came over the whole run (m).
     pub closest_m: f64,
+}
+
+/// Navigation error: the estimate the vehicle steered by against the truth,
+/// sampled at every GNC step (all zeros when the truth is fed back).
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct EstimationMetric {
+    /// GNC steps sampled.
+    pub samples: u64,
+    /// Mean horizontal error `|(x̂, ŷ) − (x, y)|` (m).
+    pub mean_horizontal_m: f64,
+    /// RMS horizontal error (m).
+    pub rms_horizontal_m: f64,
+    /// Largest horizontal error (m).
+    pub max_horizontal_m: f64,
+    /// Mean absolute depth error (m).
+    pub mean_depth_m: f64,
+}
+
+/// How well the low-level controller tracked its reference (true velocity and
+/// heading against the reference models' `ν_d`, `ψ_d`), at every GNC step of
+/// closed-loop control.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct TrackingMetric {
+    /// GNC steps sampled.
+    pub samples: u64,
+    /// RMS of `u − u_d` (m/s).
+    pub u_rms_m_s: f64,
+    /// RMS of `v − v_d` (m/s).
+    pub v_rms_m_s: f64,
+    /// RMS of `w − w_d` (m/s).
+    pub w_rms_m_s: f64,
+    /// RMS of `ψ − ψ_d`, wrapped (deg).
+    pub psi_rms_deg: f64,
 }
 
 /// The smallest clearance to one target.
@@ -114,10 +166,12 @@ pub struct RunMetrics {
     pub seed: u64,
     /// Simulated duration (s).
     pub duration_s: f64,
-    /// Whether every waypoint was reached.
+    /// Whether every waypoint was reached (true position).
     pub mission_complete: bool,
-    /// When the last waypoint was reached (s).
+    /// When the last waypoint was reached (s, true position).
     pub mission_time_s: Option<f64>,
+    /// Waypoints the vehicle popped on its own estimate.
+    pub waypoints_popped: usize,
     /// Waypoints.
     pub waypoints: Vec<WaypointMetric>,
     /// Smallest clearance to each target.
@@ -130,6 +184,10 @@ pub struct RunMetrics {
     pub path_length_m: f64,
     /// Planner statistics.
     pub planner: PlannerStats,
+    /// Navigation error of the estimate the vehicle steered by.
+    pub estimation: EstimationMetric,
+    /// Velocity and heading tracking of the low-level controller.
+    pub tracking: TrackingMetric,
     /// Expectations and their measured values.
     pub expectations: Vec<ExpectationResult>,
     /// Whether every expectation held.
@@ -147,6 +205,13 @@ impl RunMetrics {
 #[derive(Debug, Clone)]
 pub struct MetricsRecorder {
     waypoints: Vec<WaypointMetric>,
+    acceptance_radius: f64,
+    /// The vehicle's current target (waypoints popped so far).
+    target: usize,
+    /// Sums for [`EstimationMetric`]: n, Σe_h, Σe_h², max e_h, Σ|e_z|.
+    est: (u64, f64, f64, f64, f64),
+    /// Sums for [`TrackingMetric`]: n, Σe² for u, v, w, ψ.
+    trk: (u64, [f64; 4]),
     clearances: Vec<ClearanceMetric>,
     collisions: Vec<CollisionRecord>,
     passes: Vec<PassMetric>,
@@ -158,10 +223,20 @@ pub struct MetricsRecorder {
 }
 
 impl MetricsRecorder {
-    /// A recorder for the unrolled mission `waypoints`, clearance `targets`
-    /// and vertical-pass judgements `(obstacle, radius_m)`.
-    pub fn new(waypoints: &[[f64; 3]], targets: &[String], passes: &[(String, f64)]) -> Self {
+    /// A recorder for the unrolled mission `waypoints` with the acceptance
+    /// radius `acceptance_radius` (m), clearance `targets` and vertical-pass
+    /// judgements `(obstacle, radius_m)`.
+    pub fn new(
+        waypoints: &[[f64; 3]],
+        acceptance_radius: f64,
+        targets: &[String],
+        passes: &[(String, f64)],
+    ) -> Self {
         Self {
+            acceptance_radius,
+            target: 0,
+            est: (0, 0.0, 0.0, 0.0, 0.0),
+            trk: (0, [0.0; 4]),
             waypoints: waypoints
                 .iter()
                 .enumerate()
@@ -169,6 +244,10 @@ impl MetricsRecorder {
                     index,
                     position: *p,
                     reached_at_s: None,
+                    popped_at_s: None,
+                    true_distance_at_pop_m: None,
+                    estimate_error_at_pop_m: None,
+                    closest_as_target_m: f64::INFINITY,
                     closest_m: f64::INFINITY,
                 })
                 .collect(),
@@ -198,14 +277,45 @@ impl MetricsRecorder {
         }
     }
 
-    /// Records the vehicle position at a physics step.
-    pub fn vehicle_position(&mut self, p: [f64; 3]) {
+    /// Records the true vehicle position at time `time_s` (every physics step).
+    /// The current target counts as reached the first time this position is
+    /// within the acceptance radius.
+    pub fn vehicle_position(&mut self, time_s: f64, p: [f64; 3]) {
         if let Some(q) = self.last_position {
             self.path_length_m += dist(p, q);
         }
         self.last_position = Some(p);
         for w in &mut self.waypoints {
             w.closest_m = w.closest_m.min(dist(p, w.position));
+        }
+        let r = self.acceptance_radius;
+        if let Some(w) = self.waypoints.get_mut(self.target) {
+            let d = dist(p, w.position);
+            w.closest_as_target_m = w.closest_as_target_m.min(d);
+            if d <= r && w.reached_at_s.is_none() {
+                w.reached_at_s = Some(time_s);
+            }
+        }
+    }
+
+    /// Records the navigation estimate `estimate` against the true position
+    /// `truth` (m, NED) at a GNC step.
+    pub fn estimate_sample(&mut self, estimate: [f64; 3], truth: [f64; 3]) {
+        let eh = (estimate[0] - truth[0]).hypot(estimate[1] - truth[1]);
+        let e = &mut self.est;
+        e.0 += 1;
+        e.1 += eh;
+        e.2 += eh * eh;
+        e.3 = e.3.max(eh);
+        e.4 += (estimate[2] - truth[2]).abs();
+    }
+
+    /// Records one GNC step's tracking errors `[u − u_d, v − v_d, w − w_d, ψ − ψ_d]`
+    /// (m/s ×3, rad, the heading error wrapped).
+    pub fn tracking_sample(&mut self, error: [f64; 4]) {
+        self.trk.0 += 1;
+        for (s, e) in self.trk.1.iter_mut().zip(error) {
+            *s += e * e;
         }
     }
 
@@ -231,28 +341,48 @@ impl MetricsRecorder {
         }
     }
 
-    /// Records that mission waypoint `index` was reached at `time_s`.
-    pub fn waypoint_reached(&mut self, index: usize, time_s: f64) {
+    /// Records that the vehicle popped mission waypoint `index` at `time_s`
+    /// with its navigation estimate at `estimate` and the truth at `truth`
+    /// (m, NED); the next waypoint becomes its target.
+    pub fn waypoint_popped(
+        &mut self,
+        index: usize,
+        time_s: f64,
+        estimate: [f64; 3],
+        truth: [f64; 3],
+    ) {
         if let Some(w) = self.waypoints.get_mut(index)
-            && w.reached_at_s.is_none()
+            && w.popped_at_s.is_none()
         {
-            w.reached_at_s = Some(time_s);
+            w.popped_at_s = Some(time_s);
+            w.true_distance_at_pop_m = Some(dist(truth, w.position));
+            w.estimate_error_at_pop_m = Some(dist(estimate, truth));
         }
+        self.target = self.target.max(index + 1);
     }
 
-    /// Records that the next mission waypoint, `*reached`, was reached at `time_s`;
-    /// advances `*reached` and returns the event text.
+    /// Records that the vehicle popped the next mission waypoint, `*reached`,
+    /// at `time_s` (navigation estimate `estimate`, truth `truth`); advances
+    /// `*reached` and returns the event text.
     pub fn mark_reached(
         &mut self,
         reached: &mut usize,
         mission: &[[f64; 3]],
         time_s: f64,
+        estimate: [f64; 3],
+        truth: [f64; 3],
     ) -> String {
         let i = *reached;
-        self.waypoint_reached(i, time_s);
+        self.waypoint_popped(i, time_s, estimate, truth);
         *reached += 1;
+        let w = &self.waypoints[i.min(self.waypoints.len().saturating_sub(1))];
+        let truth_word = match (w.reached_at_s, w.true_distance_at_pop_m) {
+            (Some(_), _) => "truth reached it".to_string(),
+            (None, Some(d)) => format!("truth not reached: {d:.2} m away"),
+            (None, None) => String::new(),
+        };
         format!(
-            "waypoint {} of {} reached at {:?}",
+            "waypoint {} of {} popped at {:?} ({truth_word})",
             i + 1,
             mission.len(),
             mission.get(i).copied().unwrap_or_default()
@@ -272,7 +402,7 @@ impl MetricsRecorder {
         self.planner_times_us.push(us);
     }
 
-    /// Number of waypoints reached so far.
+    /// Number of waypoints reached so far (true position).
     pub fn reached(&self) -> usize {
         self.waypoints
             .iter()
@@ -307,19 +437,56 @@ impl MetricsRecorder {
             if !w.closest_m.is_finite() {
                 w.closest_m = f64::MAX;
             }
+            if !w.closest_as_target_m.is_finite() {
+                w.closest_as_target_m = f64::MAX;
+            }
         }
+        let waypoints_popped = self
+            .waypoints
+            .iter()
+            .filter(|w| w.popped_at_s.is_some())
+            .count();
+        let (n, sum, sum2, max, sum_z) = self.est;
+        let estimation = if n > 0 {
+            let k = n as f64;
+            EstimationMetric {
+                samples: n,
+                mean_horizontal_m: sum / k,
+                rms_horizontal_m: (sum2 / k).sqrt(),
+                max_horizontal_m: max,
+                mean_depth_m: sum_z / k,
+            }
+        } else {
+            EstimationMetric::default()
+        };
+        let (n, s2) = self.trk;
+        let tracking = if n > 0 {
+            let rms = |i: usize| (s2[i] / n as f64).sqrt();
+            TrackingMetric {
+                samples: n,
+                u_rms_m_s: rms(0),
+                v_rms_m_s: rms(1),
+                w_rms_m_s: rms(2),
+                psi_rms_deg: rms(3).to_degrees(),
+            }
+        } else {
+            TrackingMetric::default()
+        };
         let mut m = RunMetrics {
             world: world.to_string(),
             seed,
             duration_s,
             mission_complete,
             mission_time_s,
+            waypoints_popped,
             waypoints: self.waypoints,
             clearances: self.clearances,
             collisions: self.collisions,
             passes: self.passes,
             path_length_m: self.path_length_m,
             planner: self.planner,
+            estimation,
+            tracking,
             expectations: Vec::new(),
             passed: true,
         };
@@ -358,16 +525,27 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
                 .waypoints
                 .iter()
                 .filter(|w| w.reached_at_s.is_none())
-                .map(|w| format!("#{} (closest {:.2} m)", w.index + 1, w.closest_m))
+                .map(|w| {
+                    let popped = match w.popped_at_s {
+                        Some(t) => format!(", popped on the estimate at {t:.1} s"),
+                        None => String::new(),
+                    };
+                    format!(
+                        "#{} (closest {:.2} m as target{popped})",
+                        w.index + 1,
+                        w.closest_as_target_m
+                    )
+                })
                 .collect();
+            let popped = format!("{}/{} popped on the estimate", m.waypoints_popped, m.waypoints.len());
             ExpectationResult {
-                expectation: "all waypoints reached".into(),
+                expectation: "all waypoints reached (true position)".into(),
                 passed: reached == m.waypoints.len(),
                 measured: if missed.is_empty() {
-                    format!("{reached}/{} reached", m.waypoints.len())
+                    format!("{reached}/{} reached; {popped}", m.waypoints.len())
                 } else {
                     format!(
-                        "{reached}/{} reached; missed {}",
+                        "{reached}/{} reached; {popped}; missed {}",
                         m.waypoints.len(),
                         missed.join(", ")
                     )
@@ -478,12 +656,13 @@ mod tests {
     fn expectations_report_measured_values() {
         let mut r = MetricsRecorder::new(
             &[[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+            0.5,
             &["O1".to_string()],
             &[("O1".to_string(), 2.0)],
         );
-        r.vehicle_position([0.0, 0.0, 0.0]);
-        r.vehicle_position([1.0, 0.0, 0.0]);
-        r.waypoint_reached(0, 3.0);
+        r.vehicle_position(0.0, [0.0, 0.0, 0.0]);
+        r.vehicle_position(1.0, [1.0, 0.0, 0.0]);
+        r.waypoint_popped(0, 1.0, [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
         r.clearance(0, 1.0, 0.7);
         r.clearance(0, 2.0, 0.4);
         r.pass_sample(0, 1.0, 0.5);
@@ -509,5 +688,46 @@ mod tests {
         assert!(m.expectations[2].passed);
         assert!(m.expectations[3].passed);
         assert!(!m.passed);
+        assert_eq!(m.waypoints[0].reached_at_s, Some(1.0));
+    }
+
+    /// Issue 10 §1.2: a waypoint the vehicle popped on a wrong estimate is not
+    /// reached unless the true position came within the acceptance radius while
+    /// it was the target; coming close later (as another waypoint's target) does
+    /// not count.
+    #[test]
+    fn waypoints_are_judged_on_the_true_position() {
+        let wps = [[10.0, 0.0, 0.0], [20.0, 0.0, 0.0]];
+        let mut r = MetricsRecorder::new(&wps, 1.0, &[], &[]);
+        // The estimate says 10 m, the truth is at 8 m: popped, not reached.
+        r.vehicle_position(1.0, [8.0, 0.0, 0.0]);
+        r.waypoint_popped(0, 1.0, [10.0, 0.0, 0.0], [8.0, 0.0, 0.0]);
+        // Afterwards the truth passes through waypoint 1 on the way to waypoint 2.
+        r.vehicle_position(2.0, [10.0, 0.0, 0.0]);
+        r.vehicle_position(3.0, [19.5, 0.0, 0.0]);
+        r.waypoint_popped(1, 3.0, [20.0, 0.0, 0.0], [19.5, 0.0, 0.0]);
+        let (m, _) = r.finish(
+            "w",
+            1,
+            3.0,
+            &[
+                Expectation::AllWaypointsReached {},
+                Expectation::TimeLimit { at_most_s: 10.0 },
+            ],
+            0.0,
+        );
+        let w0 = &m.waypoints[0];
+        assert_eq!(w0.popped_at_s, Some(1.0));
+        assert_eq!(w0.reached_at_s, None);
+        assert_eq!(w0.true_distance_at_pop_m, Some(2.0));
+        assert_eq!(w0.estimate_error_at_pop_m, Some(2.0));
+        assert_eq!(w0.closest_as_target_m, 2.0);
+        assert_eq!(w0.closest_m, 0.0);
+        assert_eq!(m.waypoints[1].reached_at_s, Some(3.0));
+        assert_eq!(m.waypoints_popped, 2);
+        assert!(!m.mission_complete);
+        assert!(!m.expectations[0].passed, "{:?}", m.expectations[0]);
+        assert!(m.expectations[0].measured.contains("1/2 reached; 2/2 popped"));
+        assert!(!m.expectations[1].passed, "the mission is not done on the truth");
     }
 }

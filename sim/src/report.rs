@@ -123,9 +123,14 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
             w.position[0],
             w.position[1],
             w.position[2],
-            match w.reached_at_s {
-                Some(t) => format!("reached at {t:7.1} s"),
-                None => format!("not reached (closest {})", fmt_m(w.closest_m)),
+            match (w.reached_at_s, w.popped_at_s) {
+                (Some(t), _) => format!("reached at {t:7.1} s"),
+                (None, Some(p)) => format!(
+                    "not reached: popped on the estimate at {p:.1} s, truth {} away (closest {} as target)",
+                    fmt_m(w.true_distance_at_pop_m.unwrap_or(f64::MAX)),
+                    fmt_m(w.closest_as_target_m)
+                ),
+                (None, None) => format!("not reached (closest {})", fmt_m(w.closest_m)),
             }
         );
     }
@@ -150,6 +155,26 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
         for c in m.collisions.iter().take(5) {
             let _ = writeln!(s, "    with `{}` at {:.2} s", c.other, c.time_s);
         }
+    }
+    if m.estimation.samples > 0 {
+        let e = &m.estimation;
+        let _ = writeln!(
+            s,
+            "  navigation   horizontal error mean {:.2} m, RMS {:.2} m, max {:.2} m; depth error mean {:.2} m",
+            e.mean_horizontal_m, e.rms_horizontal_m, e.max_horizontal_m, e.mean_depth_m
+        );
+    }
+    if m.tracking.samples > 0 {
+        let k = &m.tracking;
+        let _ = writeln!(
+            s,
+            "  tracking     RMS u {:.3}, v {:.3}, w {:.3} m/s, ψ {:.2}° (controller model error {:.0} %)",
+            k.u_rms_m_s,
+            k.v_rms_m_s,
+            k.w_rms_m_s,
+            k.psi_rms_deg,
+            100.0 * built.controller_model_error
+        );
     }
     let p = &m.planner;
     let _ = writeln!(

@@ -154,6 +154,12 @@ pub struct ControllerSection {
     /// one force per thruster in URDF order, held from each time on.
     #[serde(default)]
     pub thruster_schedule: Vec<Vec<f64>>,
+    /// Relative error of the controller's nominal model `M̂, D̂, Ĉ, ĝ` (0.1 = ±10 %, the
+    /// same perturbation as the estimator's `model_error`; issue 10 §1.7): a controller
+    /// never knows the true plant. Default: the estimator's `model_error` when
+    /// `[estimator] kind = "ekf"`, else 0 (the exact model).
+    #[serde(default)]
+    pub model_error: Option<f64>,
     /// Gain overrides.
     #[serde(flatten)]
     pub overrides: toml::Table,

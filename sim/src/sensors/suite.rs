@@ -171,70 +171,132 @@ impl SensorSuite {
         self.last_usbl_outlier
     }
 
-    /// The measurements due at time `t` (s) for the true state `truth`.
-    /// Call with non-decreasing `t`.
-    pub fn sample(&mut self, t: f64, truth: &TruthState) -> Measurements {
+    /// Records the true state at time `t` (s) for the latency history. Call it
+    /// at the physics rate (every step), with non-decreasing `t`, so that a
+    /// latency is resolved to the physics step (and interpolated within it)
+    /// rather than rounded up to a GNC step.
+    pub fn record_truth(&mut self, t: f64, truth: &TruthState) {
         self.truth.push(t, *truth);
-        let mut m = Measurements::default();
+    }
+
+    /// The measurements that arrive at time `t` (s), each group with the time
+    /// it was taken (`t − latency`, the truth it describes), oldest first;
+    /// channels with the same latency share a group. The truth comes from
+    /// [`Self::record_truth`], which must have been called at `t` already.
+    /// Call with non-decreasing `t`.
+    pub fn sample_timed(&mut self, t: f64) -> Vec<TimedMeasurements> {
+        let mut out: Vec<TimedMeasurements> = Vec::new();
+        let mut put = |taken_s: f64, f: &mut dyn FnMut(&mut Measurements)| {
+            let k = match out.iter().position(|g| g.taken_s == taken_s) {
+                Some(k) => k,
+                None => {
+                    out.push(TimedMeasurements {
+                        taken_s,
+                        measurements: Measurements::default(),
+                    });
+                    out.len() - 1
+                }
+            };
+            f(&mut out[k].measurements);
+        };
         let cfg = &self.config;
 
         if let Some(delivered) = self.usbl.poll(t) {
-            let s = self.truth.at(t, self.usbl.latency).unwrap_or(*truth);
+            let s = self.truth.sample(t, self.usbl.latency);
             let rng = &mut self.usbl.rng;
             let nx = cfg.usbl.noise_std_m * rng.normal();
             let ny = cfg.usbl.noise_std_m * rng.normal();
             let outlier = rng.chance(cfg.usbl.outlier_probability);
             let dir = rng.uniform_range(0.0, core::f64::consts::TAU);
-            if delivered {
-                let (mut x, mut y) = (s.eta[0] + nx, s.eta[1] + ny);
-                if outlier {
-                    x += cfg.usbl.outlier_magnitude_m * dir.cos();
-                    y += cfg.usbl.outlier_magnitude_m * dir.sin();
-                    self.stats.usbl_outliers += 1;
+            match s {
+                Some((taken, s)) if delivered => {
+                    let (mut x, mut y) = (s.eta[0] + nx, s.eta[1] + ny);
+                    if outlier {
+                        x += cfg.usbl.outlier_magnitude_m * dir.cos();
+                        y += cfg.usbl.outlier_magnitude_m * dir.sin();
+                        self.stats.usbl_outliers += 1;
+                    }
+                    self.last_usbl_outlier = outlier;
+                    put(taken, &mut |m| m.usbl_xy = Some([x, y]));
+                    self.stats.usbl_fixes += 1;
                 }
-                self.last_usbl_outlier = outlier;
-                m.usbl_xy = Some([x, y]);
-                self.stats.usbl_fixes += 1;
-            } else {
-                self.stats.usbl_lost += 1;
+                _ => self.stats.usbl_lost += 1,
             }
         }
         if let Some(delivered) = self.depth.poll(t) {
-            let s = self.truth.at(t, self.depth.latency).unwrap_or(*truth);
+            let s = self.truth.sample(t, self.depth.latency);
             let n = cfg.depth.noise_std_m * self.depth.rng.normal();
+            let delivered = delivered && s.is_some();
             count(&mut self.stats.depth, delivered);
-            if delivered {
-                m.depth = Some(s.eta[2] + n);
+            if let (true, Some((taken, s))) = (delivered, s) {
+                put(taken, &mut |m| m.depth = Some(s.eta[2] + n));
             }
         }
         if let Some(delivered) = self.compass.poll(t) {
-            let s = self.truth.at(t, self.compass.latency).unwrap_or(*truth);
+            let s = self.truth.sample(t, self.compass.latency);
             let n = cfg.compass.noise_std_deg.to_radians() * self.compass.rng.normal();
+            let delivered = delivered && s.is_some();
             count(&mut self.stats.compass, delivered);
-            if delivered {
-                m.heading = Some(wrap_angle(s.eta[3] + n));
+            if let (true, Some((taken, s))) = (delivered, s) {
+                put(taken, &mut |m| m.heading = Some(wrap_angle(s.eta[3] + n)));
             }
         }
         if let Some(delivered) = self.dvl.poll(t) {
-            let s = self.truth.at(t, self.dvl.latency).unwrap_or(*truth);
+            let s = self.truth.sample(t, self.dvl.latency);
             let sd = cfg.dvl.noise_std_m_s;
             let rng = &mut self.dvl.rng;
             let n = [sd * rng.normal(), sd * rng.normal(), sd * rng.normal()];
+            let delivered = delivered && s.is_some();
             count(&mut self.stats.dvl, delivered);
-            if delivered {
-                m.dvl_uvw = Some([s.nu[0] + n[0], s.nu[1] + n[1], s.nu[2] + n[2]]);
+            if let (true, Some((taken, s))) = (delivered, s) {
+                put(taken, &mut |m| {
+                    m.dvl_uvw = Some([s.nu[0] + n[0], s.nu[1] + n[1], s.nu[2] + n[2]])
+                });
             }
         }
         if let Some(delivered) = self.gyro.poll(t) {
-            let s = self.truth.at(t, self.gyro.latency).unwrap_or(*truth);
+            let s = self.truth.sample(t, self.gyro.latency);
             let n = cfg.gyro.noise_std_rad_s * self.gyro.rng.normal();
+            let delivered = delivered && s.is_some();
             count(&mut self.stats.gyro, delivered);
-            if delivered {
-                m.gyro_r = Some(s.nu[3] + cfg.gyro.bias_rad_s + n);
+            if let (true, Some((taken, s))) = (delivered, s) {
+                put(taken, &mut |m| {
+                    m.gyro_r = Some(s.nu[3] + cfg.gyro.bias_rad_s + n)
+                });
             }
+        }
+        out.sort_by(|a, b| a.taken_s.total_cmp(&b.taken_s));
+        out
+    }
+
+    /// The measurements due at time `t` (s) for the true state `truth`, all
+    /// channels in one group whatever their latency: [`Self::record_truth`]
+    /// then [`Self::sample_timed`], without the times. A filter that fuses
+    /// this as current treats late samples as if they were fresh; for
+    /// latency use [`Self::sample_timed`] and fuse each group at its time.
+    /// Call with non-decreasing `t`.
+    pub fn sample(&mut self, t: f64, truth: &TruthState) -> Measurements {
+        self.record_truth(t, truth);
+        let mut m = Measurements::default();
+        for g in self.sample_timed(t) {
+            let n = g.measurements;
+            m.usbl_xy = m.usbl_xy.or(n.usbl_xy);
+            m.depth = m.depth.or(n.depth);
+            m.heading = m.heading.or(n.heading);
+            m.dvl_uvw = m.dvl_uvw.or(n.dvl_uvw);
+            m.gyro_r = m.gyro_r.or(n.gyro_r);
         }
         m
     }
+}
+
+/// Measurements all taken at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedMeasurements {
+    /// When the measured truth held (s): the arrival time minus the latency.
+    pub taken_s: f64,
+    /// The channels taken then.
+    pub measurements: Measurements,
 }
 
 fn count(c: &mut (u64, u64), delivered: bool) {

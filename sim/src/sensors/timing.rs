@@ -4,6 +4,8 @@
 
 use std::collections::VecDeque;
 
+use seaband_autopilot::wrap_angle;
+
 use crate::rng::SimRng;
 
 use super::TruthState;
@@ -126,7 +128,10 @@ fn exponential(rng: &mut SimRng, mean: f64) -> f64 {
     -mean * (1.0 - rng.uniform()).ln()
 }
 
-/// A short history of the truth, for latency.
+/// A short history of the truth, for latency. The simulator feeds it at the
+/// physics rate (issue 10 §1.10), so a latency is not rounded up to a GNC step;
+/// between two entries the truth is interpolated linearly (the heading along
+/// the shorter arc).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct TruthBuffer {
     buf: VecDeque<(f64, TruthState)>,
@@ -142,11 +147,14 @@ impl TruthBuffer {
     }
 
     pub(crate) fn push(&mut self, t: f64, s: TruthState) {
-        // Time going backwards (a restarted run) clears the history.
-        if let Some(&(last, _)) = self.buf.back()
-            && t < last
-        {
-            self.buf.clear();
+        // Time going backwards (a restarted run) clears the history; the same
+        // time again replaces the entry.
+        if let Some(&(last, _)) = self.buf.back() {
+            if t < last {
+                self.buf.clear();
+            } else if t == last {
+                self.buf.pop_back();
+            }
         }
         self.buf.push_back((t, s));
         // Keep one entry at or before t − horizon.
@@ -155,18 +163,63 @@ impl TruthBuffer {
         }
     }
 
-    /// The truth at `t − latency`: the latest entry not newer than that (the
-    /// oldest one if the history is shorter).
-    pub(crate) fn at(&self, t: f64, latency: f64) -> Option<TruthState> {
-        let target = t - latency + 1e-12;
-        let mut out = self.buf.front().map(|x| x.1);
-        for (ti, s) in &self.buf {
-            if *ti <= target {
-                out = Some(*s);
-            } else {
-                break;
-            }
+    /// The truth at `t − latency` and the time it describes: interpolated
+    /// between the entries around that time, the oldest entry if the history
+    /// is shorter, the newest if `t − latency` is later than it.
+    pub(crate) fn sample(&self, t: f64, latency: f64) -> Option<(f64, TruthState)> {
+        let target = t - latency;
+        let (t0, s0) = *self.buf.front()?;
+        if target <= t0 + 1e-12 {
+            return Some((t0, s0));
         }
-        out
+        // The first entry later than the target (entries are in time order).
+        let k = self.buf.partition_point(|(ti, _)| *ti <= target + 1e-12);
+        if k == self.buf.len() {
+            let (tn, sn) = self.buf[k - 1];
+            return Some((if (tn - target).abs() <= 1e-12 { target } else { tn }, sn));
+        }
+        let (ta, a) = self.buf[k - 1];
+        let (tb, b) = self.buf[k];
+        if (target - ta).abs() <= 1e-12 {
+            return Some((target, a));
+        }
+        let w = (target - ta) / (tb - ta);
+        let mut eta = a.eta + (b.eta - a.eta) * w;
+        eta[3] = wrap_angle(a.eta[3] + wrap_angle(b.eta[3] - a.eta[3]) * w);
+        let nu = a.nu + (b.nu - a.nu) * w;
+        Some((target, TruthState { eta, nu }))
+    }
+
+    /// The truth at `t − latency` ([`Self::sample`] without the time).
+    pub(crate) fn at(&self, t: f64, latency: f64) -> Option<TruthState> {
+        self.sample(t, latency).map(|(_, s)| s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector4;
+
+    fn state(x: f64) -> TruthState {
+        TruthState::new(Vector4::new(x, 0.0, 0.0, 0.0), Vector4::zeros())
+    }
+
+    #[test]
+    fn truth_history_interpolates_between_entries() {
+        let mut b = TruthBuffer::new(0.5);
+        for k in 0..=100 {
+            let t = k as f64 * 0.01;
+            b.push(t, state(t));
+        }
+        // 0.333 s ago lies between two 10 ms entries: interpolated, not rounded.
+        let (t, s) = b.sample(1.0, 0.333).unwrap();
+        assert!((t - 0.667).abs() < 1e-12);
+        assert!((s.eta[0] - 0.667).abs() < 1e-9, "{}", s.eta[0]);
+        // Older than the horizon kept: the oldest entry, at its own time.
+        let (t, _) = b.sample(1.0, 2.0).unwrap();
+        assert!(t <= 0.5 + 1e-9 && t >= 0.49 - 1e-9, "{t}");
+        // Zero latency: the newest entry exactly.
+        assert_eq!(b.sample(1.0, 0.0).unwrap().1, state(1.0));
     }
 }
