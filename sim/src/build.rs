@@ -268,10 +268,7 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         Some(EstimatorChoice::Ekf { model_error, .. }) => *model_error,
         _ => 0.0,
     };
-    let controller_model_error = f
-        .controller
-        .model_error
-        .unwrap_or(estimator_model_error);
+    let controller_model_error = f.controller.model_error.unwrap_or(estimator_model_error);
     if !(0.0..0.9).contains(&controller_model_error) {
         errors.push(err(
             "controller.model_error",

@@ -27,15 +27,15 @@ use std::time::Instant;
 use nalgebra::{Vector3, Vector4};
 use rapier3d_f64::prelude::{ColliderHandle, RigidBodyHandle};
 use seaband_autopilot::{
-    AutopilotError, ControlFeedback, ControlReference, Controller, Ekf, EkfState,
-    HeadingReference, HeadingReferenceParams, HistoryParams, Measurements, ModelPerturbation,
-    VelocityReference, VelocityReferenceParams, unwrap_towards, wrap_angle,
+    AutopilotError, ControlFeedback, ControlReference, Controller, Ekf, EkfState, HeadingReference,
+    HeadingReferenceParams, HistoryParams, Measurements, ModelPerturbation, VelocityReference,
+    VelocityReferenceParams, unwrap_towards, wrap_angle,
 };
-use seaband_vehicles::VehicleModel;
 use seaband_planner::guidance::guidance;
 use seaband_planner::{
     Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Seafloor, Vec3, pose_from_translation_yaw,
 };
+use seaband_vehicles::VehicleModel;
 
 use crate::build::{BuiltWorld, ControllerChoice, EstimatorChoice};
 use crate::environment::{Current, Environment, EnvironmentConfig};
@@ -197,7 +197,10 @@ fn yaw_quat(yaw: f64) -> [f64; 4] {
 /// every DOF — added mass × (1 + e), linear damping × (1 − e), quadratic
 /// damping × (1 + e) — the perturbation the EKF has always used
 /// ([`ModelPerturbation`]). `e = 0` is the plant itself.
-pub fn nominal_model(plant: &VehicleModel, model_error: f64) -> Result<VehicleModel, AutopilotError> {
+pub fn nominal_model(
+    plant: &VehicleModel,
+    model_error: f64,
+) -> Result<VehicleModel, AutopilotError> {
     ModelPerturbation {
         added_mass_scale: Vector4::repeat(1.0 + model_error),
         linear_damping_scale: Vector4::repeat(1.0 - model_error),
@@ -386,8 +389,7 @@ pub fn run_world(
             // the history covers the largest latency of the world's sensors.
             let mut params = **params;
             params.history = ekf_history(built.sensors.max_latency_s(), built.gnc_dt);
-            let mut ekf =
-                Ekf::new(nominal, params).map_err(|e| setup("the EKF")(e.to_string()))?;
+            let mut ekf = Ekf::new(nominal, params).map_err(|e| setup("the EKF")(e.to_string()))?;
             ekf.reset_at(
                 0.0,
                 &EkfState {

@@ -10,8 +10,10 @@
 //! pops a waypoint when its own navigation (the EKF estimate in field worlds,
 //! the truth elsewhere) is within the acceptance radius, as a real vehicle
 //! must; a waypoint counts as *reached* only if the true position came within
-//! the acceptance radius while it was the vehicle's target (from the pop of
-//! the previous waypoint to its own pop, or the end of the run). Both are
+//! the acceptance radius from when it became the vehicle's target until the
+//! vehicle popped the *next* one (or the run ended): a vehicle that pops a
+//! waypoint a little early on its estimate and passes it on the way to the next
+//! one did visit it; one that turns away short of it did not. Both are
 //! reported: [`WaypointMetric::reached_at_s`] (truth) and
 //! [`WaypointMetric::popped_at_s`] (the vehicle's own decision), with the
 //! estimation error at the pop.
@@ -31,8 +33,9 @@ pub struct WaypointMetric {
     pub index: usize,
     /// Waypoint position (m, NED).
     pub position: [f64; 3],
-    /// When the true position first came within the acceptance radius while this
-    /// was the vehicle's target (s); `None` = not reached.
+    /// When the true position first came within the acceptance radius, from when
+    /// this became the vehicle's target until the next waypoint was popped (s);
+    /// `None` = not reached.
     pub reached_at_s: Option<f64>,
     /// When the vehicle popped it on its own navigation estimate (s), if it did.
     pub popped_at_s: Option<f64>,
@@ -40,7 +43,8 @@ pub struct WaypointMetric {
     pub true_distance_at_pop_m: Option<f64>,
     /// Distance from the navigation estimate to the true position when it was popped (m).
     pub estimate_error_at_pop_m: Option<f64>,
-    /// Closest the vehicle (true position) came while this was its target (m).
+    /// Closest the vehicle (true position) came from when this became its target
+    /// until the next waypoint was popped (m).
     pub closest_as_target_m: f64,
     /// Closest the vehicle (true position) came over the whole run (m).
     pub closest_m: f64,
@@ -289,11 +293,14 @@ impl MetricsRecorder {
             w.closest_m = w.closest_m.min(dist(p, w.position));
         }
         let r = self.acceptance_radius;
-        if let Some(w) = self.waypoints.get_mut(self.target) {
-            let d = dist(p, w.position);
-            w.closest_as_target_m = w.closest_as_target_m.min(d);
-            if d <= r && w.reached_at_s.is_none() {
-                w.reached_at_s = Some(time_s);
+        // The current target and the one popped last (until the next pop).
+        for i in self.target.saturating_sub(1)..=self.target {
+            if let Some(w) = self.waypoints.get_mut(i) {
+                let d = dist(p, w.position);
+                w.closest_as_target_m = w.closest_as_target_m.min(d);
+                if d <= r && w.reached_at_s.is_none() {
+                    w.reached_at_s = Some(time_s);
+                }
             }
         }
     }
@@ -531,13 +538,17 @@ pub fn evaluate(e: &Expectation, m: &RunMetrics) -> ExpectationResult {
                         None => String::new(),
                     };
                     format!(
-                        "#{} (closest {:.2} m as target{popped})",
+                        "#{} (closest {:.2} m before the next pop{popped})",
                         w.index + 1,
                         w.closest_as_target_m
                     )
                 })
                 .collect();
-            let popped = format!("{}/{} popped on the estimate", m.waypoints_popped, m.waypoints.len());
+            let popped = format!(
+                "{}/{} popped on the estimate",
+                m.waypoints_popped,
+                m.waypoints.len()
+            );
             ExpectationResult {
                 expectation: "all waypoints reached (true position)".into(),
                 passed: reached == m.waypoints.len(),
@@ -692,20 +703,26 @@ mod tests {
     }
 
     /// Issue 10 §1.2: a waypoint the vehicle popped on a wrong estimate is not
-    /// reached unless the true position came within the acceptance radius while
-    /// it was the target; coming close later (as another waypoint's target) does
-    /// not count.
+    /// reached unless the true position came within the acceptance radius before
+    /// the next waypoint was popped; passing it later does not count.
     #[test]
     fn waypoints_are_judged_on_the_true_position() {
-        let wps = [[10.0, 0.0, 0.0], [20.0, 0.0, 0.0]];
+        let wps = [[10.0, 0.0, 0.0], [20.0, 0.0, 0.0], [30.0, 0.0, 0.0]];
         let mut r = MetricsRecorder::new(&wps, 1.0, &[], &[]);
         // The estimate says 10 m, the truth is at 8 m: popped, not reached.
         r.vehicle_position(1.0, [8.0, 0.0, 0.0]);
         r.waypoint_popped(0, 1.0, [10.0, 0.0, 0.0], [8.0, 0.0, 0.0]);
-        // Afterwards the truth passes through waypoint 1 on the way to waypoint 2.
-        r.vehicle_position(2.0, [10.0, 0.0, 0.0]);
+        // The truth turns away, then the next waypoint is popped (truth 0.5 m off).
+        r.vehicle_position(2.0, [8.0, 5.0, 0.0]);
         r.vehicle_position(3.0, [19.5, 0.0, 0.0]);
         r.waypoint_popped(1, 3.0, [20.0, 0.0, 0.0], [19.5, 0.0, 0.0]);
+        // Back through waypoint 1 after that: too late for it.
+        r.vehicle_position(4.0, [10.0, 0.0, 0.0]);
+        // Waypoint 3 is popped early; the truth passes through it afterwards,
+        // before any further pop: reached.
+        r.vehicle_position(5.0, [29.0, 0.5, 0.0]);
+        r.waypoint_popped(2, 5.0, [30.0, 0.4, 0.0], [29.0, 0.5, 0.0]);
+        r.vehicle_position(6.0, [30.0, 0.5, 0.0]);
         let (m, _) = r.finish(
             "w",
             1,
@@ -724,10 +741,19 @@ mod tests {
         assert_eq!(w0.closest_as_target_m, 2.0);
         assert_eq!(w0.closest_m, 0.0);
         assert_eq!(m.waypoints[1].reached_at_s, Some(3.0));
-        assert_eq!(m.waypoints_popped, 2);
+        assert!(m.waypoints[2].true_distance_at_pop_m.unwrap() > 1.0);
+        assert_eq!(m.waypoints[2].reached_at_s, Some(6.0));
+        assert_eq!(m.waypoints_popped, 3);
         assert!(!m.mission_complete);
         assert!(!m.expectations[0].passed, "{:?}", m.expectations[0]);
-        assert!(m.expectations[0].measured.contains("1/2 reached; 2/2 popped"));
-        assert!(!m.expectations[1].passed, "the mission is not done on the truth");
+        assert!(
+            m.expectations[0]
+                .measured
+                .contains("2/3 reached; 3/3 popped")
+        );
+        assert!(
+            !m.expectations[1].passed,
+            "the mission is not done on the truth"
+        );
     }
 }

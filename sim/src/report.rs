@@ -126,7 +126,7 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
             match (w.reached_at_s, w.popped_at_s) {
                 (Some(t), _) => format!("reached at {t:7.1} s"),
                 (None, Some(p)) => format!(
-                    "not reached: popped on the estimate at {p:.1} s, truth {} away (closest {} as target)",
+                    "not reached: popped on the estimate at {p:.1} s, truth {} away (closest {} before the next pop)",
                     fmt_m(w.true_distance_at_pop_m.unwrap_or(f64::MAX)),
                     fmt_m(w.closest_as_target_m)
                 ),

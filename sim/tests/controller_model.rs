@@ -31,8 +31,14 @@ fn the_controller_gets_the_estimators_nominal_model_not_the_plant() {
     assert_eq!(built.controller_model_error, 0.1);
     let m = nominal_models(&built).unwrap();
     let ekf = m.estimator.expect("an EKF world");
-    assert!(!same_dynamics(&m.controller, &built.vehicle), "the controller knows the plant");
-    assert!(same_dynamics(&m.controller, &ekf), "controller and EKF share the nominal model");
+    assert!(
+        !same_dynamics(&m.controller, &built.vehicle),
+        "the controller knows the plant"
+    );
+    assert!(
+        same_dynamics(&m.controller, &ekf),
+        "controller and EKF share the nominal model"
+    );
     // 10 % off on every term of the perturbation.
     let (p, c) = (&built.vehicle, &m.controller);
     assert!((c.m_a[(0, 0)] / p.m_a[(0, 0)] - 1.1).abs() < 1e-12);
@@ -44,11 +50,20 @@ fn the_controller_gets_the_estimators_nominal_model_not_the_plant() {
     w2.file.controller.model_error = Some(0.3);
     let b2 = build(&w2).unwrap();
     let m2 = nominal_models(&b2).unwrap();
-    assert!(same_dynamics(&m2.controller, &nominal_model(&b2.vehicle, 0.3).unwrap()));
-    assert!(same_dynamics(m2.estimator.as_ref().unwrap(), &ekf), "the EKF keeps its 0.1");
+    assert!(same_dynamics(
+        &m2.controller,
+        &nominal_model(&b2.vehicle, 0.3).unwrap()
+    ));
+    assert!(
+        same_dynamics(m2.estimator.as_ref().unwrap(), &ekf),
+        "the EKF keeps its 0.1"
+    );
     w2.file.controller.model_error = Some(0.0);
     let m0 = nominal_models(&build(&w2).unwrap()).unwrap();
-    assert!(same_dynamics(&m0.controller, &built.vehicle), "0 is the plant");
+    assert!(
+        same_dynamics(&m0.controller, &built.vehicle),
+        "0 is the plant"
+    );
 
     // Truth fed back (the paper's simulations): exact unless asked.
     let mut w3 = world("sim-dynamic-obstacles");
@@ -79,7 +94,9 @@ fn the_controllers_model_changes_the_run() {
             collect_series: true,
             ..RunOptions::default()
         };
-        run_world(&w, &built, &options, None, None, None).unwrap().series
+        run_world(&w, &built, &options, None, None, None)
+            .unwrap()
+            .series
     };
     let default = run(None);
     let explicit = run(Some(0.1));

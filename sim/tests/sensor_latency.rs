@@ -21,7 +21,10 @@ fn mean_horizontal_error(latency_s: f64) -> f64 {
     let out = run_world(&w, &built, &options, None, None, None).unwrap();
     let s = &out.series;
     assert!(s.len() > 1000, "{} steps", s.len());
-    s.iter().map(|r| (r.x_hat - r.x).hypot(r.y_hat - r.y)).sum::<f64>() / s.len() as f64
+    s.iter()
+        .map(|r| (r.x_hat - r.x).hypot(r.y_hat - r.y))
+        .sum::<f64>()
+        / s.len() as f64
 }
 
 /// The test: 6.2.2 with USBL fixes 1 s late estimates the horizontal
@@ -30,7 +33,10 @@ fn mean_horizontal_error(latency_s: f64) -> f64 {
 fn field_6_2_2_with_a_one_second_usbl_latency_estimates_as_well() {
     let on_time = mean_horizontal_error(0.0);
     let late = mean_horizontal_error(1.0);
-    eprintln!("mean horizontal error: on time {on_time:.4} m, 1 s late {late:.4} m, ratio {:.3}", late / on_time);
+    eprintln!(
+        "mean horizontal error: on time {on_time:.4} m, 1 s late {late:.4} m, ratio {:.3}",
+        late / on_time
+    );
     assert!(
         late <= 1.2 * on_time,
         "USBL 1 s late: mean horizontal error {late:.3} m vs {on_time:.3} m on time (ratio {:.2})",

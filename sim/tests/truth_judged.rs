@@ -38,7 +38,10 @@ fn a_waypoint_counts_only_where_the_true_position_reached_it() {
         .iter()
         .map(|r| (r.x_hat - r.x).hypot(r.y_hat - r.y))
         .fold(0.0, f64::max);
-    assert!(drift > 2.0, "the dead-reckoned estimate drifts ({drift:.2} m)");
+    assert!(
+        drift > 2.0,
+        "the dead-reckoned estimate drifts ({drift:.2} m)"
+    );
     let mut missed = 0;
     for wp in &m.waypoints {
         let p = wp.position;
@@ -46,7 +49,9 @@ fn a_waypoint_counts_only_where_the_true_position_reached_it() {
             out.series
                 .iter()
                 .filter(|r| r.t_s <= t_end + 1e-9)
-                .map(|r| ((r.x - p[0]).powi(2) + (r.y - p[1]).powi(2) + (r.z - p[2]).powi(2)).sqrt())
+                .map(|r| {
+                    ((r.x - p[0]).powi(2) + (r.y - p[1]).powi(2) + (r.z - p[2]).powi(2)).sqrt()
+                })
                 .fold(f64::INFINITY, f64::min)
         };
         match wp.reached_at_s {
@@ -85,7 +90,11 @@ fn both_the_estimate_and_the_truth_are_reported() {
     assert!(m.waypoints_popped > 0);
     assert!(m.estimation.samples > 0);
     assert!(m.estimation.max_horizontal_m > 2.0, "{:?}", m.estimation);
-    let reached = m.waypoints.iter().filter(|w| w.reached_at_s.is_some()).count();
+    let reached = m
+        .waypoints
+        .iter()
+        .filter(|w| w.reached_at_s.is_some())
+        .count();
     assert!(
         reached < m.waypoints_popped,
         "with a drifting estimate some pops are not visits: {reached} reached, {} popped",
@@ -108,7 +117,11 @@ fn both_the_estimate_and_the_truth_are_reported() {
     let m = &out.metrics;
     assert_eq!(m.estimation.samples, 0, "truth fed back: no estimator");
     for wp in &m.waypoints {
-        assert_eq!(wp.popped_at_s.is_some(), wp.reached_at_s.is_some(), "{wp:?}");
+        assert_eq!(
+            wp.popped_at_s.is_some(),
+            wp.reached_at_s.is_some(),
+            "{wp:?}"
+        );
         if let (Some(p), Some(r)) = (wp.popped_at_s, wp.reached_at_s) {
             assert!(r <= p + 1e-9 && p - r < built.gnc_dt + 1e-9, "{wp:?}");
             assert_eq!(wp.estimate_error_at_pop_m, Some(0.0));

@@ -157,8 +157,8 @@ mod tests {
     /// Issue 10 §1.10: with the truth recorded at the physics rate (100 Hz) and
     /// samples read at the GNC rate (10 Hz), a 0.25 s latency is 0.25 s — the
     /// sample describes the truth of 0.25 s ago and says so — not rounded up to
-    /// the 0.3 s of the GNC tick before, which is what a truth history kept only
-    /// at GNC ticks gives.
+    /// the 0.3 s of the GNC tick before, which is what the loop's truth history,
+    /// kept only at GNC ticks, gave before the fix.
     #[test]
     fn latency_is_resolved_at_the_physics_rate() {
         let mut cfg = SensorsConfig::default();
@@ -166,9 +166,9 @@ mod tests {
         cfg.depth.noise_std_m = 0.0;
         cfg.usbl.enabled = false;
         let z_at = |t: f64| 2.0 + 0.5 * t;
-        let truth = |t: f64| TruthState::new(Vector4::new(0.0, 0.0, z_at(t), 0.0), Vector4::zeros());
+        let truth =
+            |t: f64| TruthState::new(Vector4::new(0.0, 0.0, z_at(t), 0.0), Vector4::zeros());
         let mut fine = SensorSuite::new(&cfg, 1).unwrap();
-        let mut coarse = SensorSuite::new(&cfg, 1).unwrap();
         let mut checked = 0;
         for k in 0..=300u32 {
             let t = f64::from(k) * 0.01;
@@ -177,7 +177,6 @@ mod tests {
                 continue;
             }
             let groups = fine.sample_timed(t);
-            let old = coarse.sample(t, &truth(t));
             if t < 0.5 {
                 continue;
             }
@@ -187,13 +186,17 @@ mod tests {
                 .collect();
             assert_eq!(depth.len(), 1, "one depth sample at t = {t}");
             let (taken, z) = depth[0];
-            assert!((taken - (t - 0.25)).abs() < 1e-9, "taken at {taken}, t = {t}");
+            assert!(
+                (taken - (t - 0.25)).abs() < 1e-9,
+                "taken at {taken}, t = {t}"
+            );
             assert!((z - z_at(t - 0.25)).abs() < 1e-9, "z {z} at t = {t}");
             // The other channels have no latency: a separate group taken now.
-            assert!(groups.iter().any(|g| g.taken_s == t && g.measurements.heading.is_some()));
-            // Truth kept only at the GNC ticks: the latency rounds up to 0.3 s.
-            let z_old = old.depth.unwrap();
-            assert!((z_old - z_at(t - 0.3)).abs() < 1e-9, "z_old {z_old} at t = {t}");
+            assert!(
+                groups
+                    .iter()
+                    .any(|g| g.taken_s == t && g.measurements.heading.is_some())
+            );
             checked += 1;
         }
         assert_eq!(checked, 26);

@@ -176,7 +176,14 @@ impl TruthBuffer {
         let k = self.buf.partition_point(|(ti, _)| *ti <= target + 1e-12);
         if k == self.buf.len() {
             let (tn, sn) = self.buf[k - 1];
-            return Some((if (tn - target).abs() <= 1e-12 { target } else { tn }, sn));
+            return Some((
+                if (tn - target).abs() <= 1e-12 {
+                    target
+                } else {
+                    tn
+                },
+                sn,
+            ));
         }
         let (ta, a) = self.buf[k - 1];
         let (tb, b) = self.buf[k];
