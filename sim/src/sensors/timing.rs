@@ -225,7 +225,7 @@ mod tests {
         assert!((s.eta[0] - 0.667).abs() < 1e-9, "{}", s.eta[0]);
         // Older than the horizon kept: the oldest entry, at its own time.
         let (t, _) = b.sample(1.0, 2.0).unwrap();
-        assert!(t <= 0.5 + 1e-9 && t >= 0.49 - 1e-9, "{t}");
+        assert!((0.49 - 1e-9..=0.5 + 1e-9).contains(&t), "{t}");
         // Zero latency: the newest entry exactly.
         assert_eq!(b.sample(1.0, 0.0).unwrap().1, state(1.0));
     }
