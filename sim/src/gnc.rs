@@ -3,10 +3,12 @@
 //!
 //! ```text
 //! every physics step (world rate, default 100 Hz):
+//!     truth → sensors' latency history →
 //!     obstacles and the net pen move → thrusters (saturation, rate limit) →
-//!     hydrodynamics (Eq. 1) → Rapier step → contacts → metrics
+//!     hydrodynamics (Eq. 1) → Rapier step → contacts → metrics (on the truth)
 //! every GNC step (10 Hz field, 30 Hz simulation):
-//!     sensors → EKF (or truth) → band update (Sec. 3, Algorithm 1) →
+//!     sensors → EKF (each sample fused at the time it was taken) or truth →
+//!     band update (Sec. 3, Algorithm 1; waypoints popped on the estimate) →
 //!     guidance (Eq. 23–26 / 32) → reference models → GSTA or PI/SMC → allocation
 //! ```
 //!

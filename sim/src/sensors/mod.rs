@@ -6,6 +6,13 @@
 //! for the EKF — and the zero-order-hold USBL tracker of an obstacle vehicle
 //! (Sec. 6.2.3).
 //!
+//! Latency (issue 10 §1.10): the loop records the truth at the physics rate
+//! ([`SensorSuite::record_truth`]); [`SensorSuite::sample_timed`] returns each
+//! group of samples with the time it was taken (`t − latency`, interpolated
+//! between physics steps), and the loop fuses it at that time with
+//! `Ekf::update_at`. [`SensorSuite::sample`] merges the groups for callers that
+//! have no latency.
+//!
 //! All randomness comes from [`crate::rng::SimRng`] streams derived from the
 //! run's seed, one per sensor, so a run's noise and dropouts are
 //! bit-identical for a seed (tested in `sim/tests/sensors_determinism.rs`).
