@@ -276,7 +276,11 @@ mod tests {
     fn no_progress_fires_after_the_window_and_not_before() {
         let goal = Vec3::new(20.0, 0.0, 5.0);
         let mut band = Band::new(BandParams::field(), Vec3::new(0.0, 0.0, 5.0), &[goal]).unwrap();
-        let mut m = ProgressMonitor::new(ProgressParams::default()).unwrap();
+        let params = ProgressParams {
+            window_s: 10.0,
+            ..ProgressParams::default()
+        };
+        let mut m = ProgressMonitor::new(params).unwrap();
         let set = ObstacleSet::new();
         // Advancing 0.1 m per 0.1 s: never stuck.
         let mut x = 0.0;

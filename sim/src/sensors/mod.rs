@@ -6,6 +6,13 @@
 //! for the EKF — and the zero-order-hold USBL tracker of an obstacle vehicle
 //! (Sec. 6.2.3).
 //!
+//! Latency (issue 10 §1.10): the loop records the truth at the physics rate
+//! ([`SensorSuite::record_truth`]); [`SensorSuite::sample_timed`] returns each
+//! group of samples with the time it was taken (`t − latency`, interpolated
+//! between physics steps), and the loop fuses it at that time with
+//! `Ekf::update_at`. [`SensorSuite::sample`] merges the groups for callers that
+//! have no latency.
+//!
 //! All randomness comes from [`crate::rng::SimRng`] streams derived from the
 //! run's seed, one per sensor, so a run's noise and dropouts are
 //! bit-identical for a seed (tested in `sim/tests/sensors_determinism.rs`).
@@ -32,7 +39,7 @@ pub use config::{
     CompassConfig, DepthConfig, DvlConfig, GyroConfig, MAX_LATENCY_S, ObstacleTrackerConfig,
     SensorConfigError, SensorsConfig, UsblConfig,
 };
-pub use suite::{SensorStats, SensorSuite};
+pub use suite::{SensorStats, SensorSuite, TimedMeasurements};
 pub use tracker::ObstacleTracker;
 
 /// The true vehicle state the sensors measure.
@@ -152,6 +159,54 @@ mod tests {
             );
         }
         assert_eq!(s.stats().dvl, (21, 10));
+    }
+
+    /// Issue 10 §1.10: with the truth recorded at the physics rate (100 Hz) and
+    /// samples read at the GNC rate (10 Hz), a 0.25 s latency is 0.25 s — the
+    /// sample describes the truth of 0.25 s ago and says so — not rounded up to
+    /// the 0.3 s of the GNC tick before, which is what the loop's truth history,
+    /// kept only at GNC ticks, gave before the fix.
+    #[test]
+    fn latency_is_resolved_at_the_physics_rate() {
+        let mut cfg = SensorsConfig::default();
+        cfg.depth.latency_s = 0.25;
+        cfg.depth.noise_std_m = 0.0;
+        cfg.usbl.enabled = false;
+        let z_at = |t: f64| 2.0 + 0.5 * t;
+        let truth =
+            |t: f64| TruthState::new(Vector4::new(0.0, 0.0, z_at(t), 0.0), Vector4::zeros());
+        let mut fine = SensorSuite::new(&cfg, 1).unwrap();
+        let mut checked = 0;
+        for k in 0..=300u32 {
+            let t = f64::from(k) * 0.01;
+            fine.record_truth(t, &truth(t));
+            if k % 10 != 0 {
+                continue;
+            }
+            let groups = fine.sample_timed(t);
+            if t < 0.5 {
+                continue;
+            }
+            let depth: Vec<_> = groups
+                .iter()
+                .filter_map(|g| g.measurements.depth.map(|z| (g.taken_s, z)))
+                .collect();
+            assert_eq!(depth.len(), 1, "one depth sample at t = {t}");
+            let (taken, z) = depth[0];
+            assert!(
+                (taken - (t - 0.25)).abs() < 1e-9,
+                "taken at {taken}, t = {t}"
+            );
+            assert!((z - z_at(t - 0.25)).abs() < 1e-9, "z {z} at t = {t}");
+            // The other channels have no latency: a separate group taken now.
+            assert!(
+                groups
+                    .iter()
+                    .any(|g| g.taken_s == t && g.measurements.heading.is_some())
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 26);
     }
 
     #[test]
