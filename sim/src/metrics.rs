@@ -763,8 +763,8 @@ mod tests {
             1,
             3.0,
             &[
-                Expectation::AllWaypointsReached {},
-                Expectation::TimeLimit { at_most_s: 10.0 },
+                Expectation::AllWaypointsReached {}.into(),
+                Expectation::TimeLimit { at_most_s: 10.0 }.into(),
             ],
             0.0,
         );
@@ -794,7 +794,7 @@ mod tests {
 
     #[test]
     fn a_known_failure_passes_only_while_it_fails() {
-        let mut r = MetricsRecorder::new(&[[1.0, 0.0, 0.0]], &["O1".to_string()], &[]);
+        let mut r = MetricsRecorder::new(&[[1.0, 0.0, 0.0]], 1.0, &["O1".to_string()], &[]);
         r.clearance(0, 1.0, 0.4);
         let entry = |at_least_m: f64| ExpectEntry {
             known_failure: Some("documented".into()),
