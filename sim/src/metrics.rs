@@ -571,11 +571,15 @@ fn verdict(e: &Expectation, m: &RunMetrics) -> Verdict {
                         Some(t) => format!(", popped on the estimate at {t:.1} s"),
                         None => String::new(),
                     };
-                    format!(
-                        "#{} (closest {:.2} m before the next pop{popped})",
-                        w.index + 1,
-                        w.closest_as_target_m
-                    )
+                    if w.closest_as_target_m < f64::MAX {
+                        format!(
+                            "#{} (closest {:.2} m before the next pop{popped})",
+                            w.index + 1,
+                            w.closest_as_target_m
+                        )
+                    } else {
+                        format!("#{} (never the target)", w.index + 1)
+                    }
                 })
                 .collect();
             let popped = format!(

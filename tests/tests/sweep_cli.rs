@@ -134,7 +134,16 @@ fn two_shards_merge_into_the_bytes_of_one_run() {
         .filter(|r| r[col("current_speed_m_s")] == "0")
         .collect();
     assert_eq!(still.len(), 4);
-    assert!(still.iter().all(|r| r[col("passed")] == "true"), "{csv}");
+    // Waypoints are judged on the true position (issue 10 §1.2): with the USBL's noise some
+    // seeds pop a waypoint on the estimate while the truth is just outside the acceptance
+    // radius, so not every seed passes; still water must pass at least once, and a row
+    // that fails names what failed.
+    assert!(still.iter().any(|r| r[col("passed")] == "true"), "{csv}");
+    assert!(
+        rows.iter()
+            .all(|r| (r[col("passed")] == "true") == r[col("failed_expectations")].is_empty()),
+        "{csv}"
+    );
     // Seeds differ between the two seed numbers of a setting.
     assert_ne!(rows[0][col("seed")], rows[1][col("seed")]);
     // A second run of a shard does nothing and keeps the file.
