@@ -67,7 +67,7 @@ use crate::forces::{
 };
 use crate::numerics::{is_finite_vec, to_glam};
 use crate::obstacle::{NetSide, ObstacleId, ObstacleKind, ObstacleSet};
-use crate::params::{BandParams, Deformation, Discretization, ParamsError};
+use crate::params::{BandParams, Deformation, Discretization, ParamsError, StepRule};
 use crate::seafloor::Seafloor;
 
 mod reseed;
@@ -730,15 +730,28 @@ impl Band {
         let mut converged = false;
         self.freeze_springs();
         for it in 0..params.max_iterations {
-            self.evaluate_all(ctx, flags, it == 0);
+            let max_step = match params.step_rule {
+                StepRule::Chain => {
+                    self.evaluate_all(ctx, flags, it == 0);
+                    let max_step = self.compute_steps(params);
+                    if max_step >= params.tolerance {
+                        for (b, s) in self.bubbles.iter_mut().zip(self.steps.iter()) {
+                            b.center += s;
+                        }
+                    }
+                    max_step
+                }
+                StepRule::PerBubble => {
+                    if it == 0 {
+                        self.evaluate_fixed(ctx, flags);
+                    }
+                    self.sweep_bubbles(ctx, flags, params)
+                }
+            };
             passes += 1;
-            let max_step = self.compute_steps(params);
             if max_step < params.tolerance {
                 converged = true;
                 break;
-            }
-            for (b, s) in self.bubbles.iter_mut().zip(self.steps.iter()) {
-                b.center += s;
             }
         }
         if !converged {
@@ -747,6 +760,50 @@ impl Band {
             flags.not_converged = true;
         }
         passes
+    }
+
+    /// Evaluates the fixed bubbles (vehicle, waypoints, last) only.
+    fn evaluate_fixed(&mut self, ctx: &Ctx<'_>, flags: &mut Flags) {
+        let n = self.bubbles.len();
+        self.curvature.resize(n, 0.0);
+        for i in 0..n {
+            if self.is_fixed(i) {
+                let e = self.evaluate(ctx, i, flags);
+                self.curvature[i] = e.curvature;
+                self.apply_eval(i, &e);
+            }
+        }
+    }
+
+    /// [`StepRule::PerBubble`]: one Gauss–Seidel sweep, bubble after bubble, each evaluated
+    /// at its neighbours' updated positions and moved by its own capped Newton step
+    /// `γ f_i / (k_{i−1} + k_i + c_i)`. Returns the largest step \[m\].
+    fn sweep_bubbles(&mut self, ctx: &Ctx<'_>, flags: &mut Flags, params: &BandParams) -> f64 {
+        let n = self.bubbles.len();
+        self.curvature.resize(n, 0.0);
+        let mut max_step: f64 = 0.0;
+        for i in 1..n {
+            if self.is_fixed(i) {
+                continue;
+            }
+            let e = self.evaluate(ctx, i, flags);
+            self.curvature[i] = e.curvature;
+            self.apply_eval(i, &e);
+            let (kl, kr) = (self.spring(i - 1).0, self.spring(i).0);
+            let x = self.forces[i].total * (params.step_gain / (kl + kr + e.curvature));
+            let cap = params.max_step_fraction * self.bubbles[i].radius;
+            let len = x.norm();
+            let step = if len > cap && len > 0.0 {
+                x * (cap / len)
+            } else {
+                x
+            };
+            if is_finite_vec(&step) {
+                self.bubbles[i].center += step;
+                max_step = max_step.max(step.norm());
+            }
+        }
+        max_step
     }
 
     /// Preconditioned, capped gradient step for every free bubble (module docs). Returns the

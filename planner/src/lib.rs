@@ -67,7 +67,7 @@ pub use obstacle::{
     NetSide, Obstacle, ObstacleError, ObstacleId, ObstacleKind, ObstacleSet, SurfaceQuery,
     pose_from_translation_yaw,
 };
-pub use params::{BandParams, Deformation, Discretization, ParamsError, Repulsion};
+pub use params::{BandParams, Deformation, Discretization, ParamsError, Repulsion, StepRule};
 /// parry's pose type (glam-based), re-exported so callers need not depend on parry directly.
 pub use parry3d_f64::math::Pose;
 /// parry's shared shape type.

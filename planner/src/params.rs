@@ -85,6 +85,26 @@ pub enum Discretization {
     LengthWeighted,
 }
 
+/// How one gradient-descent iteration (Algorithm 1 lines 10–14) moves the free bubbles.
+///
+/// The paper names gradient descent (Sec. 3.4, citing Lemaréchal 2012 and Lee and Tsai 2011)
+/// and says it was run "iteratively through each bubble" (Sec. 7); it gives no step size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum StepRule {
+    /// All free bubbles at once (Jacobi-like), one damped Newton step for the spring chain:
+    /// `Δp = γ H⁻¹ f` per run of free bubbles, `H` the chain's tridiagonal stiffness plus the
+    /// exponential forces' curvature (see `Band`). The default.
+    #[default]
+    Chain,
+    /// Bubble after bubble (Gauss–Seidel), each from its neighbours' *updated* positions, by
+    /// the bubble's own Newton step `Δp_i = γ f_i / (k_{i−1} + k_i + c_i)` (`c_i` the
+    /// curvature of its exponential forces): Algorithm 1 line 14, `p_i ← argmin ‖f_sum^i‖`
+    /// with the neighbours held, applied "iteratively through each bubble" (Sec. 7).
+    PerBubble,
+}
+
 /// Elastic-band parameters. See the [module docs](self) for the presets table.
 ///
 /// Build from a preset and override fields: `BandParams { d_safe: 2.0, ..BandParams::field() }`.
@@ -137,6 +157,9 @@ pub struct BandParams {
     /// preconditioner: `4 k_int` bounds the spring-chain stiffness, so `γ ≤ 1` is stable.
     /// Default: 0.9.
     pub step_gain: f64,
+    /// How an iteration moves the bubbles: [`StepRule::Chain`] (default) or
+    /// [`StepRule::PerBubble`].
+    pub step_rule: StepRule,
     /// Cap on one iteration's displacement of a bubble, as a fraction of its radius
     /// (dimensionless, in `(0, 1)`). Since the radius is at most the clearance minus
     /// `d_safe` (Eq. 19), a bubble cannot be flung through an obstacle. Default: 0.25.
@@ -185,6 +208,7 @@ impl BandParams {
             discretization: Discretization::LengthWeighted,
             removal_margin: 0.125,
             step_gain: 0.9,
+            step_rule: StepRule::Chain,
             max_step_fraction: 0.25,
             tolerance: 1e-3,
             max_iterations: 100,
@@ -381,6 +405,7 @@ mod tests {
         assert_eq!(p.discretization, Discretization::LengthWeighted);
         assert_eq!(p.removal_margin, 0.125);
         assert_eq!(p.step_gain, 0.9);
+        assert_eq!(p.step_rule, StepRule::Chain);
         assert_eq!(p.max_step_fraction, 0.25);
         assert_eq!(p.tolerance, 1e-3);
         assert_eq!(p.max_iterations, 100);
