@@ -4,7 +4,9 @@
 //! expectation failed (or a test world failed), `2` bad input (a world or URDF
 //! that does not load, bad arguments).
 
+mod band;
 mod bench;
+mod figures;
 mod list;
 mod plan;
 mod run;
@@ -41,6 +43,8 @@ enum Command {
     Vehicle(vehicle::Args),
     /// Planner and simulator benchmark figures, as JSON.
     Bench(bench::Args),
+    /// Run the paper's six cases with both bands and draw the figures of docs/reproduction.md.
+    Figures(figures::Args),
     /// Monte-Carlo sweeps: run (a shard of) a spec, merge shards, report, replay a case.
     Sweep(sweep::Args),
 }
@@ -63,6 +67,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan::main(a),
         Command::Vehicle(a) => vehicle::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::Figures(a) => figures::main(a),
         Command::Sweep(a) => sweep::main(a),
     };
     match result {

@@ -26,6 +26,10 @@ pub struct Args {
     /// Override the world's seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Override the world's band discretisation (`[planner] discretization`): `paper` for
+    /// Eq. (10) and (18) as printed, `default` for seaband's length-weighted band.
+    #[arg(long, value_enum, value_name = "BAND")]
+    band: Option<crate::band::BandChoice>,
     /// Where the Rerun recording goes: `off`, `spawn`, `connect[=URL]` or `save=FILE`.
     /// Default: save to `runs/<world>.rrd`.
     #[cfg(feature = "rerun")]
@@ -46,7 +50,7 @@ pub struct Args {
 }
 
 pub fn main(args: Args) -> anyhow::Result<ExitCode> {
-    let (world, built) = match seaband_sim::build::load(&args.world) {
+    let (world, mut built) = match seaband_sim::build::load(&args.world) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("{e}");
@@ -56,6 +60,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     for w in world.warnings.iter().chain(&built.warnings) {
         eprint!("{w}");
     }
+    crate::band::apply(args.band, &mut built);
     let options = RunOptions {
         seed: args.seed,
         collect_series: args.csv.is_some(),

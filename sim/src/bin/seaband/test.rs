@@ -15,6 +15,10 @@ pub struct Args {
     /// Also write a JUnit XML report to this file.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
+    /// Run every world with this band discretisation instead of its own
+    /// (`[planner] discretization`): `paper` (Eq. 10 and 18 as printed) or `default`.
+    #[arg(long, value_enum, value_name = "BAND")]
+    band: Option<crate::band::BandChoice>,
 }
 
 struct Outcome {
@@ -39,6 +43,12 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(2));
     }
     let mut outcomes = Vec::new();
+    if let Some(b) = args.band {
+        println!(
+            "band: {} (overrides every world's discretization)",
+            b.name()
+        );
+    }
     println!(
         "{:<30} {:<6} {:>8} {:>9}  detail",
         "world", "result", "sim s", "wall s"
@@ -58,7 +68,8 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         };
         let outcome = match seaband_sim::build::load(&path) {
             Err(e) => failed_to_load(e.to_string().lines().next().unwrap_or("invalid").into()),
-            Ok((world, built)) => {
+            Ok((world, mut built)) => {
+                crate::band::apply(args.band, &mut built);
                 match run_world(&world, &built, &RunOptions::default(), None, None, None) {
                     Err(e) => Outcome {
                         seconds: started.elapsed().as_secs_f64(),
