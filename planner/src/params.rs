@@ -259,6 +259,44 @@ impl BandParams {
         }
     }
 
+    /// These parameters with the band *as printed* (Sec. 3.3–3.5, Algorithm 1), everything
+    /// else kept:
+    /// * `discretization = Paper`: Eq. (10) springs of rest length `r_min` and the full
+    ///   Eq. (18) force on every bubble;
+    /// * `step_rule = PerBubble`: Algorithm 1 lines 10–14 visit the bubbles in turn and set
+    ///   `p_i ← argmin ‖f_sum^i‖`, "gradient descent iteratively through each bubble" (Sec. 7);
+    /// * `max_iterations = 1`: one such pass per update. Lines 4–5 fetch the vehicle and the
+    ///   obstacles anew on every pass of the outer loop, so lines 10–14 run once per update,
+    ///   and again only after an insertion ("go back to 10", line 21); the band reaches
+    ///   equilibrium over time steps ("updated according to the environment at every time
+    ///   step", Sec. 3.2), not within one.
+    ///
+    /// Relaxed to convergence within each update (`max_iterations = 100`), the printed forces
+    /// drive the band through the insert/remove cycle described on
+    /// [`Discretization::LengthWeighted`] dozens of times per update (`docs/reproduction.md`).
+    #[must_use]
+    pub fn as_printed(self) -> Self {
+        Self {
+            discretization: Discretization::Paper,
+            step_rule: StepRule::PerBubble,
+            max_iterations: 1,
+            ..self
+        }
+    }
+
+    /// These parameters with seaband's default band: `discretization`, `step_rule` and
+    /// `max_iterations` of [`BandParams::default`], everything else kept.
+    #[must_use]
+    pub fn with_default_band(self) -> Self {
+        let d = Self::default();
+        Self {
+            discretization: d.discretization,
+            step_rule: d.step_rule,
+            max_iterations: d.max_iterations,
+            ..self
+        }
+    }
+
     /// Distance from a bubble centre beyond which an obstacle is skipped \[m\].
     ///
     /// It is the largest of: `r_max + d_safe` (beyond it Eq. (19) gives `r_max`), and for each
@@ -478,6 +516,18 @@ mod tests {
             bad.validate(),
             Err(ParamsError::NotPositive { field: "k_int", .. })
         ));
+    }
+
+    #[test]
+    fn as_printed_and_back_change_only_the_band() {
+        let lab = BandParams::lab();
+        let printed = lab.clone().as_printed();
+        assert_eq!(printed.discretization, Discretization::Paper);
+        assert_eq!(printed.step_rule, StepRule::PerBubble);
+        assert_eq!(printed.max_iterations, 1);
+        assert!(printed.validate().is_ok());
+        let back = printed.with_default_band();
+        assert_eq!(back, lab);
     }
 
     #[test]

@@ -1,29 +1,32 @@
-//! `--band paper|default`: which discretisation of the elastic band every world runs with.
+//! `--band paper|default`: which elastic band every world runs with.
 //!
-//! A world chooses its band with `[planner] discretization = "paper" | "length_weighted"`
-//! (`seaband_planner::Discretization`); `--band` overrides that choice for one run of
-//! `seaband run` or `seaband test`, so the paper's cases can be run side by side with the
-//! band as printed (Eq. 10 and 18 per bubble) and with our default.
+//! A world chooses its band with `[planner] discretization`, `step_rule` and
+//! `max_iterations` (`seaband_planner::BandParams`); `--band` overrides those three for one
+//! run of `seaband run` or `seaband test` (every other parameter stays the world's), so the
+//! paper's cases can be run side by side with the band as printed
+//! ([`BandParams::as_printed`]) and with our default ([`BandParams::with_default_band`]).
 
-use seaband_planner::Discretization;
+use seaband_planner::BandParams;
 use seaband_sim::build::BuiltWorld;
 
 /// The band a run uses, overriding the world's `[planner] discretization`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BandChoice {
-    /// The band as printed: Eq. (10) springs of rest length `r_min` and the full Eq. (18)
-    /// force on every bubble (`Discretization::Paper`).
+    /// The band as printed: Eq. (10) springs of rest length `r_min`, the full Eq. (18) force
+    /// on every bubble, one Gauss–Seidel pass of Algorithm 1 lines 10–14 per update
+    /// (`BandParams::as_printed`).
     Paper,
-    /// seaband's default band (`Discretization::LengthWeighted`).
+    /// seaband's default band (`Discretization::LengthWeighted`, `StepRule::Chain`, up to 100
+    /// iterations per update; `BandParams::with_default_band`).
     Default,
 }
 
 impl BandChoice {
-    /// The planner's discretisation for this choice.
-    pub fn discretization(self) -> Discretization {
+    /// `params` with this band.
+    pub fn apply_to(self, params: BandParams) -> BandParams {
         match self {
-            BandChoice::Paper => Discretization::Paper,
-            BandChoice::Default => Discretization::default(),
+            BandChoice::Paper => params.as_printed(),
+            BandChoice::Default => params.with_default_band(),
         }
     }
 
@@ -39,13 +42,14 @@ impl BandChoice {
 /// Applies `choice` (if any) to a built world; nothing else in the world changes.
 pub fn apply(choice: Option<BandChoice>, built: &mut BuiltWorld) {
     if let Some(c) = choice {
-        built.band.discretization = c.discretization();
+        built.band = c.apply_to(built.band.clone());
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use seaband_planner::Discretization;
 
     fn world(name: &str, planner: &str) -> BuiltWorld {
         let dir = std::env::temp_dir().join(format!("seaband-band-{}", std::process::id()));
@@ -69,11 +73,11 @@ mod tests {
         assert_eq!(b.band.discretization, Discretization::LengthWeighted);
         let before = b.band.clone();
         apply(Some(BandChoice::Paper), &mut b);
+        assert_eq!(b.band, before.clone().as_printed());
         assert_eq!(b.band.discretization, Discretization::Paper);
-        // Only the discretisation changes.
-        let mut back = b.band.clone();
-        back.discretization = before.discretization;
-        assert_eq!(back, before);
+        // Only the band changes: back to the default band is the world as loaded.
+        apply(Some(BandChoice::Default), &mut b);
+        assert_eq!(b.band, before);
     }
 
     #[test]

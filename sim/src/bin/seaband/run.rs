@@ -26,8 +26,9 @@ pub struct Args {
     /// Override the world's seed.
     #[arg(long)]
     seed: Option<u64>,
-    /// Override the world's band discretisation (`[planner] discretization`): `paper` for
-    /// Eq. (10) and (18) as printed, `default` for seaband's length-weighted band.
+    /// Override the band of every world (`[planner] discretization`, `step_rule`,
+    /// `max_iterations`): `paper` for the band as printed (Eq. 10 and 18 per bubble, one
+    /// pass of Algorithm 1 lines 10–14 per update), `default` for seaband's band.
     #[arg(long, value_enum, value_name = "BAND")]
     band: Option<crate::band::BandChoice>,
     /// Where the Rerun recording goes: `off`, `spawn`, `connect[=URL]` or `save=FILE`.

@@ -15,8 +15,9 @@ pub struct Args {
     /// Also write a JUnit XML report to this file.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
-    /// Run every world with this band discretisation instead of its own
-    /// (`[planner] discretization`): `paper` (Eq. 10 and 18 as printed) or `default`.
+    /// Override the band of every world (`[planner] discretization`, `step_rule`,
+    /// `max_iterations`): `paper` for the band as printed (Eq. 10 and 18 per bubble, one
+    /// pass of Algorithm 1 lines 10–14 per update), `default` for seaband's band.
     #[arg(long, value_enum, value_name = "BAND")]
     band: Option<crate::band::BandChoice>,
 }
@@ -44,10 +45,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     }
     let mut outcomes = Vec::new();
     if let Some(b) = args.band {
-        println!(
-            "band: {} (overrides every world's discretization)",
-            b.name()
-        );
+        println!("band: {} (overrides every world's band)", b.name());
     }
     println!(
         "{:<30} {:<6} {:>8} {:>9}  detail",
