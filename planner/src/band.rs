@@ -22,7 +22,10 @@
 //!    (Eq. 19), a bubble cannot jump through an obstacle however large its force.
 //!    Vertical-only deformation (Sec. 5.2.1) replaces the gradient of every force term by its
 //!    `∂/∂z` (its z component) before anything else is done with it. Spring parameters are
-//!    frozen during one relaxation pass.
+//!    frozen during one relaxation pass. With [`StepRule::PerBubble`] an iteration is instead
+//!    one Gauss–Seidel sweep: each free bubble in turn, evaluated at its neighbours' updated
+//!    positions, moves by `γ f_i / (k_{i−1} + k_i + c_i)` (same cap); the band as printed
+//!    ([`BandParams::as_printed`]) does one such sweep per relaxation pass.
 //! 3. **Radii** (Eq. 19) from the exact clearance to the nearest obstacle (solid or net) and to
 //!    the seafloor, computed in the same pass as the forces.
 //! 4. **Remove** redundant bubbles (Eq. 20–21), **insert** at midpoints where the band is
