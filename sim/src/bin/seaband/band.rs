@@ -86,11 +86,10 @@ mod tests {
         assert_eq!(b.band.discretization, Discretization::Paper);
         apply(None, &mut b);
         assert_eq!(b.band.discretization, Discretization::Paper);
+        let k_seafloor = b.band.k_seafloor;
         apply(Some(BandChoice::Default), &mut b);
         assert_eq!(b.band.discretization, Discretization::LengthWeighted);
-        assert_eq!(
-            BandChoice::Default.discretization(),
-            Discretization::default()
-        );
+        assert_eq!(b.band.max_iterations, BandParams::default().max_iterations);
+        assert_eq!(b.band.k_seafloor, k_seafloor);
     }
 }
