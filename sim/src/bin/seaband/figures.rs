@@ -74,7 +74,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     if !args.no_run {
         let _ = writeln!(
             table,
-            "| world | band | waypoints | done at (s) | min clearance (m, at s) | contacts | failed expectations |"
+            "| world | band | waypoints | done at (s) | min clearance (m, at s) | contacts | expectations that did not hold |"
         );
         let _ = writeln!(table, "|---|---|---|---|---|---|---|");
     }
@@ -162,8 +162,15 @@ fn outcome_row(
     let failed: Vec<String> = m
         .expectations
         .iter()
-        .filter(|e| !e.passed)
-        .map(|e| format!("{}: {}", e.expectation, e.measured))
+        .filter(|e| !e.held)
+        .map(|e| {
+            let known = if e.known_failure.is_some() {
+                " (a known failure of the world)"
+            } else {
+                ""
+            };
+            format!("{}: {}{known}", e.expectation, e.measured)
+        })
         .collect();
     let _ = writeln!(
         table,
@@ -191,13 +198,13 @@ fn outcome_row(
     let _ = writeln!(details, "\n### {stem}, {} band\n", band.name());
     let _ = writeln!(details, "- waypoints reached at (s): {}", times.join(", "));
     for e in &m.expectations {
-        let _ = writeln!(
-            details,
-            "- {} {}: {}",
-            if e.passed { "pass" } else { "FAIL" },
-            e.expectation,
-            e.measured
-        );
+        let verdict = match (e.held, e.known_failure.is_some()) {
+            (true, false) => "holds",
+            (false, false) => "FAILS",
+            (false, true) => "fails as the world states (known failure)",
+            (true, true) => "holds although the world states a known failure (XPASS)",
+        };
+        let _ = writeln!(details, "- {}: {verdict} — {}", e.expectation, e.measured);
     }
 }
 
