@@ -85,6 +85,26 @@ pub enum Discretization {
     LengthWeighted,
 }
 
+/// How one gradient-descent iteration (Algorithm 1 lines 10–14) moves the free bubbles.
+///
+/// The paper names gradient descent (Sec. 3.4, citing Lemaréchal 2012 and Lee and Tsai 2011)
+/// and says it was run "iteratively through each bubble" (Sec. 7); it gives no step size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum StepRule {
+    /// All free bubbles at once (Jacobi-like), one damped Newton step for the spring chain:
+    /// `Δp = γ H⁻¹ f` per run of free bubbles, `H` the chain's tridiagonal stiffness plus the
+    /// exponential forces' curvature (see `Band`). The default.
+    #[default]
+    Chain,
+    /// Bubble after bubble (Gauss–Seidel), each from its neighbours' *updated* positions, by
+    /// the bubble's own Newton step `Δp_i = γ f_i / (k_{i−1} + k_i + c_i)` (`c_i` the
+    /// curvature of its exponential forces): Algorithm 1 line 14, `p_i ← argmin ‖f_sum^i‖`
+    /// with the neighbours held, applied "iteratively through each bubble" (Sec. 7).
+    PerBubble,
+}
+
 /// Elastic-band parameters. See the [module docs](self) for the presets table.
 ///
 /// Build from a preset and override fields: `BandParams { d_safe: 2.0, ..BandParams::field() }`.
@@ -137,6 +157,9 @@ pub struct BandParams {
     /// preconditioner: `4 k_int` bounds the spring-chain stiffness, so `γ ≤ 1` is stable.
     /// Default: 0.9.
     pub step_gain: f64,
+    /// How an iteration moves the bubbles: [`StepRule::Chain`] (default) or
+    /// [`StepRule::PerBubble`].
+    pub step_rule: StepRule,
     /// Cap on one iteration's displacement of a bubble, as a fraction of its radius
     /// (dimensionless, in `(0, 1)`). Since the radius is at most the clearance minus
     /// `d_safe` (Eq. 19), a bubble cannot be flung through an obstacle. Default: 0.25.
@@ -185,6 +208,7 @@ impl BandParams {
             discretization: Discretization::LengthWeighted,
             removal_margin: 0.125,
             step_gain: 0.9,
+            step_rule: StepRule::Chain,
             max_step_fraction: 0.25,
             tolerance: 1e-3,
             max_iterations: 100,
@@ -232,6 +256,44 @@ impl BandParams {
             deformation: Deformation::VerticalOnly,
             removal_margin: 0.125,
             ..Self::field()
+        }
+    }
+
+    /// These parameters with the band *as printed* (Sec. 3.3–3.5, Algorithm 1), everything
+    /// else kept:
+    /// * `discretization = Paper`: Eq. (10) springs of rest length `r_min` and the full
+    ///   Eq. (18) force on every bubble;
+    /// * `step_rule = PerBubble`: Algorithm 1 lines 10–14 visit the bubbles in turn and set
+    ///   `p_i ← argmin ‖f_sum^i‖`, "gradient descent iteratively through each bubble" (Sec. 7);
+    /// * `max_iterations = 1`: one such pass per update. Lines 4–5 fetch the vehicle and the
+    ///   obstacles anew on every pass of the outer loop, so lines 10–14 run once per update,
+    ///   and again only after an insertion ("go back to 10", line 21); the band reaches
+    ///   equilibrium over time steps ("updated according to the environment at every time
+    ///   step", Sec. 3.2), not within one.
+    ///
+    /// Relaxed to convergence within each update (`max_iterations = 100`), the printed forces
+    /// drive the band through the insert/remove cycle described on
+    /// [`Discretization::LengthWeighted`] dozens of times per update (`docs/reproduction.md`).
+    #[must_use]
+    pub fn as_printed(self) -> Self {
+        Self {
+            discretization: Discretization::Paper,
+            step_rule: StepRule::PerBubble,
+            max_iterations: 1,
+            ..self
+        }
+    }
+
+    /// These parameters with seaband's default band: `discretization`, `step_rule` and
+    /// `max_iterations` of [`BandParams::default`], everything else kept.
+    #[must_use]
+    pub fn with_default_band(self) -> Self {
+        let d = Self::default();
+        Self {
+            discretization: d.discretization,
+            step_rule: d.step_rule,
+            max_iterations: d.max_iterations,
+            ..self
         }
     }
 
@@ -381,6 +443,7 @@ mod tests {
         assert_eq!(p.discretization, Discretization::LengthWeighted);
         assert_eq!(p.removal_margin, 0.125);
         assert_eq!(p.step_gain, 0.9);
+        assert_eq!(p.step_rule, StepRule::Chain);
         assert_eq!(p.max_step_fraction, 0.25);
         assert_eq!(p.tolerance, 1e-3);
         assert_eq!(p.max_iterations, 100);
@@ -453,6 +516,18 @@ mod tests {
             bad.validate(),
             Err(ParamsError::NotPositive { field: "k_int", .. })
         ));
+    }
+
+    #[test]
+    fn as_printed_and_back_change_only_the_band() {
+        let lab = BandParams::lab();
+        let printed = lab.clone().as_printed();
+        assert_eq!(printed.discretization, Discretization::Paper);
+        assert_eq!(printed.step_rule, StepRule::PerBubble);
+        assert_eq!(printed.max_iterations, 1);
+        assert!(printed.validate().is_ok());
+        let back = printed.with_default_band();
+        assert_eq!(back, lab);
     }
 
     #[test]

@@ -26,6 +26,11 @@ pub struct Args {
     /// Override the world's seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Override the band of every world (`[planner] discretization`, `step_rule`,
+    /// `max_iterations`): `paper` for the band as printed (Eq. 10 and 18 per bubble, one
+    /// pass of Algorithm 1 lines 10–14 per update), `default` for seaband's band.
+    #[arg(long, value_enum, value_name = "BAND")]
+    band: Option<crate::band::BandChoice>,
     /// Where the Rerun recording goes: `off`, `spawn`, `connect[=URL]` or `save=FILE`.
     /// Default: save to `runs/<world>.rrd`.
     #[cfg(feature = "rerun")]
@@ -46,7 +51,7 @@ pub struct Args {
 }
 
 pub fn main(args: Args) -> anyhow::Result<ExitCode> {
-    let (world, built) = match seaband_sim::build::load(&args.world) {
+    let (world, mut built) = match seaband_sim::build::load(&args.world) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("{e}");
@@ -56,6 +61,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     for w in world.warnings.iter().chain(&built.warnings) {
         eprint!("{w}");
     }
+    crate::band::apply(args.band, &mut built);
     let options = RunOptions {
         seed: args.seed,
         collect_series: args.csv.is_some(),

@@ -15,6 +15,11 @@ pub struct Args {
     /// Also write a JUnit XML report to this file.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
+    /// Override the band of every world (`[planner] discretization`, `step_rule`,
+    /// `max_iterations`): `paper` for the band as printed (Eq. 10 and 18 per bubble, one
+    /// pass of Algorithm 1 lines 10–14 per update), `default` for seaband's band.
+    #[arg(long, value_enum, value_name = "BAND")]
+    band: Option<crate::band::BandChoice>,
 }
 
 struct Outcome {
@@ -39,6 +44,9 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(2));
     }
     let mut outcomes = Vec::new();
+    if let Some(b) = args.band {
+        println!("band: {} (overrides every world's band)", b.name());
+    }
     println!(
         "{:<30} {:<6} {:>8} {:>9}  detail",
         "world", "result", "sim s", "wall s"
@@ -58,7 +66,8 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         };
         let outcome = match seaband_sim::build::load(&path) {
             Err(e) => failed_to_load(e.to_string().lines().next().unwrap_or("invalid").into()),
-            Ok((world, built)) => {
+            Ok((world, mut built)) => {
+                crate::band::apply(args.band, &mut built);
                 match run_world(&world, &built, &RunOptions::default(), None, None, None) {
                     Err(e) => Outcome {
                         seconds: started.elapsed().as_secs_f64(),
