@@ -27,7 +27,8 @@
 //!    the seafloor, computed in the same pass as the forces.
 //! 4. **Remove** redundant bubbles (Eq. 20–21), **insert** at midpoints where the band is
 //!    disconnected (Eq. 22), and relax again ("go back to 10"), at most
-//!    `max_insertion_rounds` times and up to `max_bubbles` bubbles.
+//!    `max_insertion_rounds` times and up to `max_bubbles` bubbles, except where the
+//!    relaxation undid an insertion before (below).
 //! 5. **Report**: the exact minimum clearance of the band *polyline* (segment–shape distances,
 //!    with a branch-and-bound that only queries segments that could beat the current minimum,
 //!    and the seafloor's vertical clearance minimised exactly along every segment), the sea
@@ -37,6 +38,31 @@
 //!
 //! Obstacles farther than [`BandParams::influence_range`] from a bubble are skipped: the BVH is
 //! queried with that range.
+//!
+//! # Insertions the relaxation undoes
+//! Algorithm 1 assumes that after an Eq. (22) insertion the new equilibrium ("go back to
+//! 10") is connected. Next to a waypoint it need not be: the waypoint is held fixed, and if
+//! the forces push the band away from it harder than a spring at the Eq. (22) limit pulls
+//! back, the relaxation moves the new bubble away until the gap to the waypoint is as long
+//! as before, whatever the number of bubbles. The lab trials show it (`BandParams::lab`,
+//! vertical-only, a waypoint 0.29 m from a ball under Eq. 33 repulsion and the surface
+//! force): the bubbles below the waypoint stack up, each insertion slides the stack one place
+//! down and Eq. (21) removes the surplus at its foot, ~45 insertions and removals and 72
+//! iterations per update at a fixed vehicle position, forever; without Eq. (21) the band
+//! grows to `max_bubbles` instead.
+//!
+//! So the insertion step has a hysteresis, Eqs. (20)–(22) and Algorithm 1's lines unchanged:
+//! a gap next to a waypoint that an insertion joined is watched through the rest of that
+//! update and the next; if a relaxation leaves it disconnected again and no shorter (within
+//! `tolerance`) than before the insertion, it is recorded as *unjoinable*, and Eq. (22) does
+//! not insert there again while its two bubbles still intersect (`‖Δp‖ < r_a + r_b`: the band
+//! is short of the `d_ol` overlap only). A gap that comes apart entirely is joined again;
+//! the record is dropped when its waypoint is reached, on a new mission, new parameters or a
+//! reseed. The status reports such a gap honestly, [`DegradedReason::Disconnected`], and the
+//! polyline clearance is exact as always. A gap between two free bubbles is always joined
+//! (both its ends can move, so an insertion shortens it), and so is the vehicle's (it is
+//! rebased every update). Gaps are named by their waypoint counted from the end of the band
+//! and their side, which insertions, removals and rebasing do not change.
 //!
 //! # Springs and force weighting
 //! Under the default [`Discretization::LengthWeighted`] the spring between bubbles `j` and
@@ -232,6 +258,40 @@ pub struct Band {
     stale: bool,
     cprime: Vec<f64>,
     dprime: Vec<Vec3>,
+    /// Gaps next to a waypoint joined by an Eq. (22) insertion in this update or the last,
+    /// with their length before the insertion (module docs, "Insertions the relaxation
+    /// undoes").
+    tried: Vec<GapMemo>,
+    /// Gaps next to a waypoint whose insertion the relaxation undid: joined again only once
+    /// their bubbles no longer intersect.
+    unjoinable: Vec<GapKey>,
+}
+
+/// Which side of a waypoint bubble a gap is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    /// Between the waypoint and the bubble before it.
+    Before,
+    /// Between the waypoint and the bubble after it.
+    After,
+}
+
+/// A gap next to a waypoint bubble, named so that the name survives insertions, removals and
+/// rebasing: the waypoint counted from the end of the band (waypoints are only popped from
+/// the front) and the side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct GapKey {
+    waypoint_from_end: usize,
+    side: Side,
+}
+
+/// A gap and a length \[m\] recorded for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GapMemo {
+    key: GapKey,
+    length: f64,
+    /// Updates that ended since the insertion.
+    age: u8,
 }
 
 #[derive(Default, Clone, Copy)]
@@ -279,6 +339,8 @@ impl Band {
             stale: true,
             cprime: Vec::new(),
             dprime: Vec::new(),
+            tried: Vec::new(),
+            unjoinable: Vec::new(),
         };
         band.set_waypoints(vehicle, waypoints)?;
         Ok(band)
@@ -363,6 +425,8 @@ impl Band {
         self.clearance.resize(self.bubbles.len(), f64::INFINITY);
         self.springs.clear();
         self.stale = true;
+        self.tried.clear();
+        self.unjoinable.clear();
         Ok(())
     }
 
@@ -375,6 +439,9 @@ impl Band {
     pub fn set_params(&mut self, params: BandParams) -> Result<(), BandError> {
         params.validate()?;
         self.params = params;
+        // Gaps found unjoinable under the old parameters may be joinable under the new ones.
+        self.tried.clear();
+        self.unjoinable.clear();
         Ok(())
     }
 
@@ -464,6 +531,8 @@ impl Band {
         for _ in 0..=params.max_insertion_rounds {
             iterations += self.relax(&ctx, &mut flags);
             removals += self.remove_redundant();
+            // Insertions next to a waypoint that the relaxation undid (module docs).
+            self.note_undone_insertions(params.d_ol, params.tolerance);
             // A vehicle or waypoint inside a solid cannot be joined by Eq. (22) insertions:
             // the gaps next to it stay disconnected whatever is inserted, and relaxation pushes
             // the new bubbles out again, so the band would grow to `max_bubbles` at hundreds of
@@ -486,6 +555,15 @@ impl Band {
             self.freeze_springs();
             self.evaluate_all(&ctx, &mut flags, true);
         }
+        // Insertions joined for a whole update after theirs are forgotten; so are unjoinable
+        // gaps whose waypoint is gone.
+        self.tried.retain_mut(|t| {
+            t.age += 1;
+            t.age < 2
+        });
+        let mut unjoinable = core::mem::take(&mut self.unjoinable);
+        unjoinable.retain(|k| self.gap_index(*k).is_some());
+        self.unjoinable = unjoinable;
 
         let min_clearance = self.polyline_clearance(&ctx);
         let disconnected = self.bubbles.windows(2).any(|w| {
@@ -899,7 +977,9 @@ impl Band {
         removed
     }
 
-    /// Lines 19–20: inserts a bubble at the midpoint of every disconnected pair (Eq. 22).
+    /// Lines 19–20: inserts a bubble at the midpoint of every disconnected pair (Eq. 22),
+    /// except at gaps recorded as unjoinable (module docs); records the gaps next to a
+    /// waypoint it joins in `tried`.
     fn insert_disconnected(&mut self, ctx: &Ctx<'_>, flags: &mut Flags) -> usize {
         let d_ol = ctx.params.d_ol;
         let mut inserted = 0;
@@ -907,6 +987,16 @@ impl Band {
         while i < self.bubbles.len() {
             let (a, b) = (self.bubbles[i - 1], self.bubbles[i]);
             if is_disconnected(&a.center, a.radius, &b.center, b.radius, d_ol) {
+                // A gap next to a waypoint whose insertion the relaxation undid is left
+                // disconnected while its bubbles intersect (module docs).
+                let length = (b.center - a.center).norm();
+                let key = self.gap_key(i);
+                if let Some(key) = key
+                    && self.is_unjoinable(key, i)
+                {
+                    i += 1;
+                    continue;
+                }
                 if self.bubbles.len() >= ctx.params.max_bubbles {
                     flags.bubble_limit = true;
                     break;
@@ -922,6 +1012,15 @@ impl Band {
                 );
                 let e = self.evaluate(ctx, i, flags);
                 self.apply_eval(i, &e);
+                if let Some(key) = key
+                    && !self.tried.iter().any(|t| t.key == key)
+                {
+                    self.tried.push(GapMemo {
+                        key,
+                        length,
+                        age: 0,
+                    });
+                }
                 inserted += 1;
                 // re-check the first half (i−1, i) on the next pass of the loop
             } else {
@@ -929,6 +1028,77 @@ impl Band {
             }
         }
         inserted
+    }
+
+    /// `true` when the gap `(i − 1, i)`, named `key`, is not to be joined: the relaxation
+    /// undid an insertion there before, and its bubbles still intersect (module docs).
+    fn is_unjoinable(&self, key: GapKey, i: usize) -> bool {
+        let (a, b) = (self.bubbles[i - 1], self.bubbles[i]);
+        self.unjoinable.contains(&key) && (b.center - a.center).norm() < a.radius + b.radius
+    }
+
+    /// After a relaxation (and removal): a gap next to a waypoint that an insertion joined
+    /// (`tried`) and that is disconnected again, no shorter (within `tolerance`) than before
+    /// the insertion, was undone by the relaxation: it is recorded as unjoinable. A gap that
+    /// is disconnected but shorter made progress and is forgotten, as is one still connected
+    /// at the end of the update after the insertion's.
+    fn note_undone_insertions(&mut self, d_ol: f64, tolerance: f64) {
+        let mut tried = core::mem::take(&mut self.tried);
+        tried.retain(|t| {
+            let Some(i) = self.gap_index(t.key) else {
+                return false;
+            };
+            let Some(length) = self.disconnected_length(i, d_ol) else {
+                return true;
+            };
+            if length >= t.length - tolerance && !self.unjoinable.contains(&t.key) {
+                self.unjoinable.push(t.key);
+            }
+            false
+        });
+        self.tried = tried;
+    }
+
+    /// The name of the gap between bubbles `i − 1` and `i` when one of them is a waypoint
+    /// (the gap before bubble `i` if both are).
+    fn gap_key(&self, i: usize) -> Option<GapKey> {
+        let (w, side) = if self.bubbles[i].is_waypoint {
+            (i, Side::Before)
+        } else if self.bubbles[i - 1].is_waypoint {
+            (i - 1, Side::After)
+        } else {
+            return None;
+        };
+        let waypoint_from_end = self.bubbles[w + 1..]
+            .iter()
+            .filter(|b| b.is_waypoint)
+            .count();
+        Some(GapKey {
+            waypoint_from_end,
+            side,
+        })
+    }
+
+    /// The index `i` of the gap `(i − 1, i)` named `key`, if the band has that gap.
+    fn gap_index(&self, key: GapKey) -> Option<usize> {
+        let (w, _) = self
+            .bubbles
+            .iter()
+            .enumerate()
+            .rev()
+            .filter(|(_, b)| b.is_waypoint)
+            .nth(key.waypoint_from_end)?;
+        match key.side {
+            Side::Before => (w > 0).then_some(w),
+            Side::After => (w + 1 < self.bubbles.len()).then_some(w + 1),
+        }
+    }
+
+    /// The length of the gap `(i − 1, i)` \[m\] if it is disconnected (Eq. 22).
+    fn disconnected_length(&self, i: usize, d_ol: f64) -> Option<f64> {
+        let (a, b) = (self.bubbles[i - 1], self.bubbles[i]);
+        is_disconnected(&a.center, a.radius, &b.center, b.radius, d_ol)
+            .then(|| (b.center - a.center).norm())
     }
 
     /// Exact minimum clearance of the polyline (see [`UpdateReport::min_clearance`]).

@@ -110,6 +110,9 @@ impl Band {
             });
         }
         check_points(via)?;
+        // A new path: gaps found unjoinable on the old one may be joinable on it.
+        self.tried.clear();
+        self.unjoinable.clear();
         let params = self.params.clone();
         let ctx = Ctx {
             params: &params,
