@@ -59,10 +59,11 @@
 //! is short of the `d_ol` overlap only). A gap that comes apart entirely is joined again;
 //! the record is dropped when its waypoint is reached, on a new mission, new parameters or a
 //! reseed. The status reports such a gap honestly, [`DegradedReason::Disconnected`], and the
-//! polyline clearance is exact as always. A gap between two free bubbles is always joined
-//! (both its ends can move, so an insertion shortens it), and so is the vehicle's (it is
-//! rebased every update). Gaps are named by their waypoint counted from the end of the band
-//! and their side, which insertions, removals and rebasing do not change.
+//! polyline clearance is exact as always. Only gaps next to a waypoint are watched (a fixed
+//! end is what lets the forces hold a gap open whatever is inserted); a gap between two free
+//! bubbles, and the gap at the vehicle's bubble (rebased every update), are always joined.
+//! Gaps are named by their waypoint counted from the end of the band and their side, which
+//! insertions, removals and rebasing do not change.
 //!
 //! # Springs and force weighting
 //! Under the default [`Discretization::LengthWeighted`] the spring between bubbles `j` and
@@ -1060,9 +1061,11 @@ impl Band {
     }
 
     /// The name of the gap between bubbles `i − 1` and `i` when one of them is a waypoint
-    /// (the gap before bubble `i` if both are).
+    /// (the gap before bubble `i` if both are) and neither is the vehicle's.
     fn gap_key(&self, i: usize) -> Option<GapKey> {
-        let (w, side) = if self.bubbles[i].is_waypoint {
+        let (w, side) = if i < 2 {
+            return None;
+        } else if self.bubbles[i].is_waypoint {
             (i, Side::Before)
         } else if self.bubbles[i - 1].is_waypoint {
             (i - 1, Side::After)
@@ -1089,7 +1092,7 @@ impl Band {
             .filter(|(_, b)| b.is_waypoint)
             .nth(key.waypoint_from_end)?;
         match key.side {
-            Side::Before => (w > 0).then_some(w),
+            Side::Before => (w > 1).then_some(w),
             Side::After => (w + 1 < self.bubbles.len()).then_some(w + 1),
         }
     }
