@@ -14,7 +14,6 @@
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 fn repo() -> PathBuf {
@@ -24,44 +23,14 @@ fn repo() -> PathBuf {
         .to_owned()
 }
 
-/// `target/<profile>` of this test binary.
-fn bin_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    // target/<profile>/deps/sil_e2e-<hash>
-    exe.parent().unwrap().parent().unwrap().to_owned()
-}
-
-/// Builds `seaband` (no Rerun) and `seaband-driver` once, in this test's profile.
-fn binaries() -> &'static (PathBuf, PathBuf) {
-    static BINS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
-    BINS.get_or_init(|| {
-        let dir = bin_dir();
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(cargo);
-        cmd.current_dir(repo())
-            .args([
-                "build",
-                "-p",
-                "seaband-sim",
-                "--no-default-features",
-                "--bin",
-                "seaband",
-            ])
-            .args(["-p", "seaband-driver", "--bin", "seaband-driver"]);
-        if dir.file_name().is_some_and(|n| n == "release") {
-            cmd.arg("--release");
-        }
-        let status = cmd.status().expect("cannot run cargo build");
-        assert!(status.success(), "cargo build of the binaries failed");
-        let sim = dir.join("seaband");
-        let driver = dir.join("seaband-driver");
-        assert!(
-            sim.exists() && driver.exists(),
-            "binaries not found in {}",
-            dir.display()
-        );
-        (sim, driver)
-    })
+/// `seaband` and `seaband-driver` as `cargo test --workspace` built them (with the default
+/// features: building them here with others would overwrite `target/<profile>/seaband`
+/// with a binary that lacks Rerun, the README's main job's recording).
+fn binaries() -> (PathBuf, PathBuf) {
+    (
+        seaband_tests::seaband(),
+        seaband_tests::binary("seaband-driver", "seaband-driver"),
+    )
 }
 
 fn free_udp_port() -> u16 {
@@ -167,7 +136,7 @@ fn the_driver_steers_the_simulated_vehicle_through_field_case_6_2_2() {
             .arg(repo().join("worlds/field-virtual-obstacles.toml"))
             .arg("--mavlink")
             .arg(format!("udpin:127.0.0.1:{port}"))
-            .arg("--quiet"),
+            .args(["--rerun", "off", "--quiet"]),
     );
     let driver = spawn(
         Command::new(driver_bin)
@@ -219,7 +188,13 @@ fn the_driver_holds_within_two_cycles_when_the_simulator_stops_publishing_state(
             .arg(repo().join("worlds/field-virtual-obstacles.toml"))
             .arg("--mavlink")
             .arg(format!("udpin:127.0.0.1:{port}"))
-            .args(["--mavlink-stop-state-after", "30", "--quiet"]),
+            .args([
+                "--mavlink-stop-state-after",
+                "30",
+                "--rerun",
+                "off",
+                "--quiet",
+            ]),
     );
     let driver = spawn(
         Command::new(driver_bin)
@@ -283,7 +258,7 @@ fn manual_control_forces_from_the_driver_steer_the_simulated_vehicle() {
             .arg(repo().join("worlds/field-virtual-obstacles.toml"))
             .arg("--mavlink")
             .arg(format!("udpin:127.0.0.1:{port}"))
-            .arg("--quiet"),
+            .args(["--rerun", "off", "--quiet"]),
     );
     let driver = spawn(
         Command::new(driver_bin)

@@ -2,12 +2,11 @@
 //! very bytes of the unsharded run (Parquet and CSV); bad specs are refused with located
 //! errors before anything runs; a case can be listed and its world printed for replay.
 //!
-//! Runs `sweeps/ci-smoke.toml` (8 cases of field case 6.2.2) through the binary, built
-//! here without Rerun as in `sil_e2e.rs`.
+//! Runs `sweeps/ci-smoke.toml` (8 cases of field case 6.2.2) through the binary that
+//! `cargo test --workspace` builds.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::OnceLock;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -16,28 +15,9 @@ fn repo() -> PathBuf {
         .to_owned()
 }
 
-/// `seaband`, built once in this test's profile.
-fn seaband() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let exe = std::env::current_exe().unwrap();
-        let dir = exe.parent().unwrap().parent().unwrap().to_owned();
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(cargo);
-        cmd.current_dir(repo()).args([
-            "build",
-            "-p",
-            "seaband-sim",
-            "--no-default-features",
-            "--bin",
-            "seaband",
-        ]);
-        if dir.file_name().is_some_and(|n| n == "release") {
-            cmd.arg("--release");
-        }
-        assert!(cmd.status().expect("cannot run cargo").success());
-        dir.join("seaband")
-    })
+/// `seaband` as `cargo test --workspace` built it (see `seaband_tests::binary`).
+fn seaband() -> PathBuf {
+    seaband_tests::seaband()
 }
 
 fn sweep(args: &[&str]) -> Output {
