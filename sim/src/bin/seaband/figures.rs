@@ -289,7 +289,7 @@ impl Series {
     /// Heading and its reference in degrees, unwrapped: `ψ` continuous, `ψ_d` within 180°
     /// of it (so a reference that crosses ±180° does not draw a jump).
     fn headings_deg(&self) -> (Vec<f64>, Vec<f64>) {
-        let wrap = wrap_pi;
+        let wrap = seaband_autopilot::wrap_angle;
         let mut psi = Vec::with_capacity(self.psi.len());
         let mut acc = 0.0;
         for (k, &a) in self.psi.iter().enumerate() {
@@ -307,13 +307,6 @@ impl Series {
             .collect();
         (psi.into_iter().map(f64::to_degrees).collect(), psi_d)
     }
-}
-
-/// Wraps an angle to `(−π, π]`.
-fn wrap_pi(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let r = a.rem_euclid(t);
-    if r > std::f64::consts::PI { r - t } else { r }
 }
 
 const W: u32 = 900;
