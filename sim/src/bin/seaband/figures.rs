@@ -18,6 +18,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use seaband_sim::gnc::{RunOptions, run_world};
 
@@ -409,6 +410,16 @@ fn tracking_panel(
         .map_err(err)?
         .label("reference")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], REFERENCE));
+    legend(&mut chart)
+}
+
+/// The legend box of a panel (upper right, half-transparent).
+fn legend<'a, 'b>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> anyhow::Result<()>
+where
+    'b: 'a,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -478,15 +489,7 @@ fn clearance_panel(
         .map_err(err)?
         .label(format!("d_safe = {d_safe} m"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], REFERENCE));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 11))
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    legend(&mut chart)
 }
 
 #[cfg(test)]
