@@ -294,6 +294,18 @@ impl Measurements {
             && self.dvl_uvw.is_none()
             && self.gyro_r.is_none()
     }
+
+    /// Channel by channel, `self`'s sample if present, otherwise `other`'s (the first
+    /// sample wins when several groups arrive in one step).
+    pub fn or(self, other: Measurements) -> Measurements {
+        Measurements {
+            usbl_xy: self.usbl_xy.or(other.usbl_xy),
+            depth: self.depth.or(other.depth),
+            heading: self.heading.or(other.heading),
+            dvl_uvw: self.dvl_uvw.or(other.dvl_uvw),
+            gyro_r: self.gyro_r.or(other.gyro_r),
+        }
+    }
 }
 
 /// A set of measurement groups.

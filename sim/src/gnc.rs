@@ -521,15 +521,9 @@ pub fn run_world(
                     }
                     // Each group is fused at the time it was taken, oldest first.
                     let groups = suite.sample_timed(t);
-                    let mut arrived = Measurements::default();
-                    for g in &groups {
-                        let n = g.measurements;
-                        arrived.usbl_xy = arrived.usbl_xy.or(n.usbl_xy);
-                        arrived.depth = arrived.depth.or(n.depth);
-                        arrived.heading = arrived.heading.or(n.heading);
-                        arrived.dvl_uvw = arrived.dvl_uvw.or(n.dvl_uvw);
-                        arrived.gyro_r = arrived.gyro_r.or(n.gyro_r);
-                    }
+                    let arrived = groups
+                        .iter()
+                        .fold(Measurements::default(), |m, g| m.or(g.measurements));
                     sensor_watch.observe(t, &arrived, &mut |level, text| {
                         emit(&mut events, &mut sink, t, level, "sensor", text)
                     });

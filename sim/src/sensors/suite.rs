@@ -277,16 +277,9 @@ impl SensorSuite {
     /// Call with non-decreasing `t`.
     pub fn sample(&mut self, t: f64, truth: &TruthState) -> Measurements {
         self.record_truth(t, truth);
-        let mut m = Measurements::default();
-        for g in self.sample_timed(t) {
-            let n = g.measurements;
-            m.usbl_xy = m.usbl_xy.or(n.usbl_xy);
-            m.depth = m.depth.or(n.depth);
-            m.heading = m.heading.or(n.heading);
-            m.dvl_uvw = m.dvl_uvw.or(n.dvl_uvw);
-            m.gyro_r = m.gyro_r.or(n.gyro_r);
-        }
-        m
+        self.sample_timed(t)
+            .iter()
+            .fold(Measurements::default(), |m, g| m.or(g.measurements))
     }
 }
 
