@@ -129,6 +129,11 @@ pub struct BuiltWorld {
     pub acceptance_radius: f64,
     /// Warnings found while building (e.g. a mesh that cannot be inflated).
     pub warnings: Vec<Diagnostic>,
+    /// Faults injected during the run, in time order (issue 16; thruster indices
+    /// checked against the vehicle).
+    pub faults: Vec<crate::scenario::FaultEntry>,
+    /// `[controller] fault_tolerant_allocation` (default `true`).
+    pub fault_tolerant_allocation: bool,
 }
 
 /// Builds every part of `world`; errors name the field they come from.
@@ -430,6 +435,41 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         .or_else(|| band.as_ref().map(|b| b.acceptance_radius))
         .unwrap_or(1.0);
 
+    // Faults: thruster indices and stuck forces against the vehicle's thrusters.
+    if let Some(v) = &vehicle {
+        for (i, entry) in f.faults.iter().enumerate() {
+            let Some(j) = entry.fault.thruster() else {
+                continue;
+            };
+            let n = v.thrusters.len();
+            let Some(t) = v.thrusters.get(j) else {
+                errors.push(err(
+                    &format!("faults[{i}].thruster"),
+                    format!("thruster index {j} is out of range: this vehicle has {n} thrusters"),
+                    &format!(
+                        "an index 0..{} in the vehicle file's thruster order (`seaband vehicle show` lists them)",
+                        n.saturating_sub(1)
+                    ),
+                ));
+                continue;
+            };
+            if let crate::scenario::Fault::ThrusterStuck { force_n, .. } = entry.fault
+                && !(t.f_min..=t.f_max).contains(&force_n)
+            {
+                errors.push(err(
+                    &format!("faults[{i}].force_n"),
+                    format!(
+                        "{force_n} N is outside thruster {j}'s limits [{}, {}] N",
+                        t.f_min, t.f_max
+                    ),
+                    "a stuck thruster produces a force it could produce when healthy",
+                ));
+            }
+        }
+    }
+    let mut faults = f.faults.clone();
+    faults.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+
     if !errors.is_empty() {
         return Err(ScenarioError::Invalid(errors));
     }
@@ -473,6 +513,8 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         mission,
         acceptance_radius,
         warnings: world_warnings,
+        faults,
+        fault_tolerant_allocation: f.controller.fault_tolerant_allocation.unwrap_or(true),
     })
 }
 

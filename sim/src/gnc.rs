@@ -366,6 +366,8 @@ pub fn run_world(
     let no_floor = Seafloor::None;
     let mut thrusters =
         ThrusterSystem::new(&built.vehicle).map_err(|e| setup("the thrusters")(e.to_string()))?;
+    thrusters.set_fault_tolerant(built.fault_tolerant_allocation);
+    let mut faults = crate::faults::FaultSchedule::new(&built.faults);
     let mut open_loop = None;
     let mut open_loop_thrusters = None;
     // Neither the controller nor the EKF is given the plant (issue 10 §1.7).
@@ -499,6 +501,17 @@ pub fn run_world(
                     nu: truth.nu,
                 },
             );
+        }
+
+        // Faults due now (issue 16): the plant breaks, the allocator is told.
+        for f in faults.apply_due(
+            t,
+            &mut thrusters,
+            sensors.as_mut(),
+            &mut physics.environment,
+        ) {
+            metrics.fault(t, f.kind, &f.text);
+            emit(&mut events, &mut sink, t, EventLevel::Warn, "fault", f.text);
         }
 
         // ---- GNC step -------------------------------------------------------------------

@@ -41,6 +41,7 @@
 pub mod build;
 pub mod environment;
 pub mod external;
+pub mod faults;
 pub mod gnc;
 pub mod hydro;
 pub mod metrics;

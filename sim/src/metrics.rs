@@ -103,6 +103,17 @@ pub struct CollisionRecord {
     pub other: String,
 }
 
+/// A fault that took effect during the run.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FaultRecord {
+    /// When it took effect (s).
+    pub time_s: f64,
+    /// Its `kind` in the world file.
+    pub kind: String,
+    /// What happened.
+    pub text: String,
+}
+
 /// How the vehicle passed an obstacle vertically.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct PassMetric {
@@ -195,6 +206,8 @@ pub struct RunMetrics {
     pub clearances: Vec<ClearanceMetric>,
     /// Contacts.
     pub collisions: Vec<CollisionRecord>,
+    /// Faults that took effect (world `[[faults]]`, issue 16).
+    pub faults: Vec<FaultRecord>,
     /// Vertical passes of named obstacles.
     pub passes: Vec<PassMetric>,
     /// Distance travelled (m).
@@ -231,6 +244,7 @@ pub struct MetricsRecorder {
     trk: (u64, [f64; 4]),
     clearances: Vec<ClearanceMetric>,
     collisions: Vec<CollisionRecord>,
+    faults: Vec<FaultRecord>,
     passes: Vec<PassMetric>,
     last_position: Option<[f64; 3]>,
     path_length_m: f64,
@@ -277,6 +291,7 @@ impl MetricsRecorder {
                 })
                 .collect(),
             collisions: Vec::new(),
+            faults: Vec::new(),
             passes: passes
                 .iter()
                 .map(|(o, r)| PassMetric {
@@ -417,6 +432,15 @@ impl MetricsRecorder {
         });
     }
 
+    /// Records a fault that took effect (issue 16).
+    pub fn fault(&mut self, time_s: f64, kind: &str, text: &str) {
+        self.faults.push(FaultRecord {
+            time_s,
+            kind: kind.to_string(),
+            text: text.to_string(),
+        });
+    }
+
     /// Records one planner update's wall time (µs).
     pub fn planner_time(&mut self, us: f64) {
         self.planner_times_us.push(us);
@@ -502,6 +526,7 @@ impl MetricsRecorder {
             waypoints: self.waypoints,
             clearances: self.clearances,
             collisions: self.collisions,
+            faults: self.faults,
             passes: self.passes,
             path_length_m: self.path_length_m,
             planner: self.planner,
@@ -651,6 +676,20 @@ fn verdict(e: &Expectation, m: &RunMetrics) -> Verdict {
             measured: match m.mission_time_s {
                 Some(t) => format!("done at {t:.2} s"),
                 None => format!("not done after {:.2} s", m.duration_s),
+            },
+        },
+        Expectation::EstimationError { at_most_m } => Verdict {
+            expectation: format!("horizontal estimation error ≤ {at_most_m:.2} m"),
+            passed: m.estimation.samples > 0 && m.estimation.max_horizontal_m <= *at_most_m,
+            measured: if m.estimation.samples == 0 {
+                "no estimate was made (no EKF)".into()
+            } else {
+                format!(
+                    "max {:.3} m, rms {:.3} m over {} samples",
+                    m.estimation.max_horizontal_m,
+                    m.estimation.rms_horizontal_m,
+                    m.estimation.samples
+                )
             },
         },
     }

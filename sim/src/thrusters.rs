@@ -1,12 +1,27 @@
 //! The simulated thrusters: allocation, saturation and rate limit (App. A),
-//! and what was actually produced.
+//! thruster faults, and what was actually produced.
 //!
 //! Wraps [`seaband_vehicles::Allocator`] (`f = Bᵀ(BBᵀ)⁻¹τ`) and
 //! [`seaband_vehicles::ThrusterLimiter`] (saturation to `[f_min, f_max]`, then
 //! the rate limit) and reports the achieved generalised force `τ = B y` with the
 //! per-thruster flags, so the controller and the recording can show saturation.
+//!
+//! **Faults (issue 16).** [`ThrusterSystem::fail`] breaks a thruster of the
+//! *plant*: from then on it produces what its [`ThrusterHealth`] allows
+//! ([`ThrusterHealth::produced_force`] of the limited command: nothing when dead,
+//! its stuck force, or a fraction of its limits), whatever it is commanded. The
+//! vehicle's allocation learns of the failure at once, as a real vehicle does from
+//! its ESCs' telemetry, and — with fault-tolerant allocation on (the default,
+//! [`ThrusterSystem::set_fault_tolerant`]) — re-allocates `τ` over the working
+//! thrusters with [`seaband_autopilot::ThrustAllocator`] (box-constrained least
+//! squares, a stuck thruster's force a known disturbance the others cancel). While
+//! every thruster is healthy the allocation stays App. A's pseudo-inverse, so a
+//! world without faults runs exactly as before faults existed. With fault-tolerant
+//! allocation off, the pseudo-inverse keeps commanding the failed thruster as if it
+//! worked.
 
 use nalgebra::{DVector, Vector4};
+use seaband_autopilot::{AllocatorParams, TauEnvelope, ThrustAllocator, ThrusterHealth};
 use seaband_vehicles::{Allocator, LimitedThrust, ThrusterLimiter, VehicleError, VehicleModel};
 
 /// What the thrusters did in one step.
@@ -14,9 +29,11 @@ use seaband_vehicles::{Allocator, LimitedThrust, ThrusterLimiter, VehicleError, 
 pub struct ThrustReport {
     /// Generalised force asked for, `τ_cmd` (N, N·m).
     pub commanded_tau: Vector4<f64>,
-    /// Allocated thruster forces `f = Bᵀ(BBᵀ)⁻¹τ_cmd` (N), before limits.
+    /// Allocated thruster forces (N), before limits: `f = Bᵀ(BBᵀ)⁻¹τ_cmd`, or the
+    /// fault-tolerant allocation once a thruster has failed.
     pub commanded_forces: DVector<f64>,
-    /// Forces produced after saturation and rate limit (N).
+    /// Forces produced after saturation and rate limit (N), and after each thruster's
+    /// fault ([`ThrusterSystem::fail`]).
     pub forces: DVector<f64>,
     /// Generalised force produced, `τ = B y` (N, N·m): what acts on the vehicle.
     pub achieved_tau: Vector4<f64>,
@@ -38,6 +55,14 @@ impl ThrustReport {
 pub struct ThrusterSystem {
     allocator: Allocator,
     limiter: ThrusterLimiter,
+    /// The vehicle's fault-tolerant allocator, with the health it knows of; `None`
+    /// for a vehicle it cannot handle (e.g. more than 12 thrusters).
+    fault_tolerant: Option<ThrustAllocator>,
+    use_fault_tolerant: bool,
+    /// The health of the real (plant) thrusters.
+    plant: Vec<ThrusterHealth>,
+    f_min: Vec<f64>,
+    f_max: Vec<f64>,
     last: ThrustReport,
 }
 
@@ -53,6 +78,11 @@ impl ThrusterSystem {
         Ok(Self {
             allocator,
             limiter,
+            fault_tolerant: ThrustAllocator::new(model, AllocatorParams::default()).ok(),
+            use_fault_tolerant: true,
+            plant: vec![ThrusterHealth::Healthy; n],
+            f_min: model.thrusters.iter().map(|t| t.f_min).collect(),
+            f_max: model.thrusters.iter().map(|t| t.f_max).collect(),
             last: ThrustReport {
                 commanded_tau: Vector4::zeros(),
                 commanded_forces: DVector::zeros(n),
@@ -70,9 +100,59 @@ impl ThrusterSystem {
         self.limiter.set_rate_limit(rate_limit_n_per_s);
     }
 
+    /// Turns fault-tolerant allocation on (default) or off (App. A's pseudo-inverse over
+    /// all thrusters whatever their health).
+    pub fn set_fault_tolerant(&mut self, enabled: bool) {
+        self.use_fault_tolerant = enabled;
+    }
+
+    /// Whether fault-tolerant allocation is on.
+    pub fn fault_tolerant(&self) -> bool {
+        self.use_fault_tolerant
+    }
+
+    /// Breaks thruster `thruster` (index in the vehicle file's order) of the plant from
+    /// now on, and tells the vehicle's allocator (module docs).
+    ///
+    /// # Errors
+    /// An index out of range or invalid numbers (a non-finite stuck force, a fraction
+    /// outside `[0, 1]`); nothing changes then.
+    pub fn fail(&mut self, thruster: usize, health: ThrusterHealth) -> Result<(), String> {
+        health.validate().map_err(|e| e.to_string())?;
+        let n = self.plant.len();
+        let Some(slot) = self.plant.get_mut(thruster) else {
+            return Err(format!(
+                "thruster index {thruster} is out of range: the vehicle has {n} thrusters"
+            ));
+        };
+        *slot = health;
+        if let Some(ft) = self.fault_tolerant.as_mut() {
+            ft.set_health(thruster, health).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// The health of the plant's thrusters, in the vehicle file's order.
+    pub fn health(&self) -> &[ThrusterHealth] {
+        &self.plant
+    }
+
+    /// The achievable τ per axis with the health the allocator knows of (fault-tolerant
+    /// allocation), `None` if the vehicle has no fault-tolerant allocator.
+    pub fn envelope(&self) -> Option<&TauEnvelope> {
+        self.fault_tolerant.as_ref().map(ThrustAllocator::envelope)
+    }
+
+    fn any_fault(&self) -> bool {
+        self.plant.iter().any(|h| *h != ThrusterHealth::Healthy)
+    }
+
     /// Allocates `tau_cmd` (N, N·m), limits the forces over `dt` (s) and returns the report.
     pub fn command(&mut self, tau_cmd: &Vector4<f64>, dt: f64) -> &ThrustReport {
-        let f = self.allocator.allocate(tau_cmd);
+        let f = match &self.fault_tolerant {
+            Some(ft) if self.use_fault_tolerant && self.any_fault() => ft.allocate(tau_cmd).forces,
+            _ => self.allocator.allocate(tau_cmd),
+        };
         self.command_forces_inner(*tau_cmd, f, dt)
     }
 
@@ -93,10 +173,15 @@ impl ThrusterSystem {
         dt: f64,
     ) -> &ThrustReport {
         let LimitedThrust {
-            forces,
+            mut forces,
             saturated,
             rate_limited,
         } = self.limiter.apply(&f, dt);
+        if self.any_fault() {
+            for (j, y) in forces.iter_mut().enumerate() {
+                *y = self.plant[j].produced_force(*y, self.f_min[j], self.f_max[j]);
+            }
+        }
         let achieved_tau = self.allocator.generalized_force(&forces);
         self.last = ThrustReport {
             commanded_tau: tau,

@@ -47,6 +47,9 @@ pub struct WorldFile {
     /// What must hold at the end of the run.
     #[serde(default)]
     pub expect: Vec<ExpectEntry>,
+    /// Faults injected during the run (issue 16), each from its `t_s` on.
+    #[serde(default)]
+    pub faults: Vec<FaultEntry>,
 }
 
 /// `[world]`: name and run settings.
@@ -168,6 +171,11 @@ pub struct ControllerSection {
     /// `[estimator] kind = "ekf"`, else 0 (the exact model).
     #[serde(default)]
     pub model_error: Option<f64>,
+    /// Re-allocate over the working thrusters once the allocator knows of a thruster
+    /// fault (`seaband_autopilot::ThrustAllocator`, issue 16). Default `true`; `false`
+    /// keeps App. A's pseudo-inverse over all thrusters, unaware of faults.
+    #[serde(default)]
+    pub fault_tolerant_allocation: Option<bool>,
     /// Gain overrides.
     #[serde(flatten)]
     pub overrides: toml::Table,
@@ -484,4 +492,124 @@ pub enum Expectation {
         /// Time limit (s).
         at_most_s: f64,
     },
+    /// The horizontal error of the navigation estimate the vehicle steered by never
+    /// exceeds `at_most_m` (needs `[estimator] kind = "ekf"`).
+    EstimationError {
+        /// Largest allowed horizontal error (m).
+        at_most_m: f64,
+    },
+}
+
+/// One `[[faults]]` entry: a fault that takes effect at `t_s` (issue 16).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+pub struct FaultEntry {
+    /// When the fault takes effect (simulated s, ≥ 0).
+    pub t_s: f64,
+    /// What fails.
+    #[serde(flatten)]
+    pub fault: Fault,
+}
+
+/// `[[faults]] kind = ...`: what fails.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
+    /// Thruster `thruster` (index in the vehicle file's thruster order) produces nothing.
+    ThrusterDead {
+        /// Thruster index (0-based).
+        thruster: usize,
+    },
+    /// Thruster `thruster` produces `force_n` whatever it is commanded.
+    ThrusterStuck {
+        /// Thruster index (0-based).
+        thruster: usize,
+        /// The force it is stuck at (N), within its `[f_min, f_max]`.
+        force_n: f64,
+    },
+    /// Thruster `thruster` keeps only `fraction` of its limits.
+    ThrusterDegraded {
+        /// Thruster index (0-based).
+        thruster: usize,
+        /// Remaining fraction of `[f_min, f_max]` (−), in `[0, 1]`.
+        fraction: f64,
+    },
+    /// A bias jump added to a sensor's output from `t_s` on.
+    SensorBias {
+        /// `usbl`, `depth`, `compass`, `dvl` or `gyro`.
+        sensor: String,
+        /// Bias per component: usbl `[north, east]` (m), depth `[m]`, compass `[deg]`,
+        /// dvl `[u, v, w]` (m/s), gyro `[rad/s]`.
+        bias: Vec<f64>,
+    },
+    /// A sensor keeps delivering its last output (at its rate) for `duration_s`.
+    SensorFrozen {
+        /// `usbl`, `depth`, `compass`, `dvl` or `gyro`.
+        sensor: String,
+        /// How long (s); omitted: for the rest of the run.
+        #[serde(default)]
+        duration_s: Option<f64>,
+    },
+    /// A burst of USBL outliers: for `duration_s`, each delivered fix is an outlier of
+    /// `magnitude_m` with probability `probability` (default 1).
+    UsblOutliers {
+        /// Length of the burst (s).
+        duration_s: f64,
+        /// Horizontal offset of an outlier (m).
+        magnitude_m: f64,
+        /// Chance that a fix in the burst is an outlier (−), in `[0, 1]`. Default 1.
+        #[serde(default)]
+        probability: Option<f64>,
+    },
+    /// The DVL delivers nothing for `duration_s` (omitted: for the rest of the run).
+    DvlLoss {
+        /// How long (s); omitted: for the rest of the run.
+        #[serde(default)]
+        duration_s: Option<f64>,
+    },
+    /// The current steps to a new speed and direction.
+    CurrentStep {
+        /// New speed (m/s, ≥ 0).
+        speed_m_s: f64,
+        /// Direction the water flows towards (deg, from north, clockwise).
+        direction_deg: f64,
+    },
+}
+
+impl Fault {
+    /// The thruster the fault is about, if any.
+    pub fn thruster(&self) -> Option<usize> {
+        match *self {
+            Self::ThrusterDead { thruster }
+            | Self::ThrusterStuck { thruster, .. }
+            | Self::ThrusterDegraded { thruster, .. } => Some(thruster),
+            _ => None,
+        }
+    }
+
+    /// The `kind` name as written in a world file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::ThrusterDead { .. } => "thruster_dead",
+            Self::ThrusterStuck { .. } => "thruster_stuck",
+            Self::ThrusterDegraded { .. } => "thruster_degraded",
+            Self::SensorBias { .. } => "sensor_bias",
+            Self::SensorFrozen { .. } => "sensor_frozen",
+            Self::UsblOutliers { .. } => "usbl_outliers",
+            Self::DvlLoss { .. } => "dvl_loss",
+            Self::CurrentStep { .. } => "current_step",
+        }
+    }
+}
+
+/// Sensor names a fault can name.
+pub const FAULT_SENSORS: [&str; 5] = ["usbl", "depth", "compass", "dvl", "gyro"];
+
+/// Number of bias components of `sensor` (see [`Fault::SensorBias`]).
+pub fn sensor_bias_len(sensor: &str) -> Option<usize> {
+    match sensor {
+        "usbl" => Some(2),
+        "depth" | "compass" | "gyro" => Some(1),
+        "dvl" => Some(3),
+        _ => None,
+    }
 }

@@ -8,7 +8,8 @@ use toml::de::{DeTable, DeValue};
 
 use super::diagnostic::{Diagnostic, Severity};
 use super::format::{
-    Expectation, MotionSection, ObstacleSection, SeafloorSection, ShapeSection, WorldFile,
+    Expectation, FAULT_SENSORS, Fault, MotionSection, ObstacleSection, SeafloorSection,
+    ShapeSection, WorldFile, sensor_bias_len,
 };
 
 /// Collects findings for one file.
@@ -318,7 +319,115 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             Expectation::TimeLimit { at_most_s } => {
                 c.positive(&format!("{p}.at_most_s"), *at_most_s, "s");
             }
+            Expectation::EstimationError { at_most_m } => {
+                c.positive(&format!("{p}.at_most_m"), *at_most_m, "m");
+                if w.estimator.kind.as_deref() != Some("ekf") {
+                    c.error(
+                        &format!("{p}.kind"),
+                        "an estimation_error expectation needs an estimator",
+                        "set [estimator] kind = \"ekf\"",
+                    );
+                }
+            }
             Expectation::AllWaypointsReached {} | Expectation::NoCollision {} => {}
+        }
+    }
+    check_faults(c, w);
+}
+
+/// `[[faults]]`: times, numbers and sensor names (thruster indices are checked against
+/// the vehicle when the world is built, see `crate::build`).
+fn check_faults(c: &mut Checker<'_>, w: &WorldFile) {
+    for (i, entry) in w.faults.iter().enumerate() {
+        let p = format!("faults[{i}]");
+        c.non_negative(&format!("{p}.t_s"), entry.t_s, "s");
+        let sensor_ok = |c: &mut Checker<'_>, sensor: &str| {
+            let ok = FAULT_SENSORS.contains(&sensor);
+            if !ok {
+                c.error(
+                    &format!("{p}.sensor"),
+                    format!("unknown sensor `{sensor}`"),
+                    &format!("one of: {}", FAULT_SENSORS.join(", ")),
+                );
+            }
+            ok
+        };
+        match &entry.fault {
+            Fault::ThrusterDead { .. } => {}
+            Fault::ThrusterStuck { force_n, .. } => {
+                if !force_n.is_finite() {
+                    c.error(&format!("{p}.force_n"), "must be finite", "a force in N");
+                }
+            }
+            Fault::ThrusterDegraded { fraction, .. } => {
+                if !(0.0..=1.0).contains(fraction) {
+                    c.error(
+                        &format!("{p}.fraction"),
+                        format!("{fraction} is outside [0, 1]"),
+                        "the fraction of the thruster's limits that remains, e.g. 0.5",
+                    );
+                }
+            }
+            Fault::SensorBias { sensor, bias } => {
+                if sensor_ok(c, sensor)
+                    && let Some(n) = sensor_bias_len(sensor)
+                    && bias.len() != n
+                {
+                    c.error(
+                        &format!("{p}.bias"),
+                        format!("`{sensor}` takes {n} bias component(s), got {}", bias.len()),
+                        "usbl [north_m, east_m], depth [m], compass [deg], dvl [u, v, w] m/s, gyro [rad/s]",
+                    );
+                }
+            }
+            Fault::SensorFrozen { sensor, duration_s } => {
+                sensor_ok(c, sensor);
+                if let Some(d) = duration_s {
+                    c.positive(&format!("{p}.duration_s"), *d, "s");
+                }
+            }
+            Fault::UsblOutliers {
+                duration_s,
+                magnitude_m,
+                probability,
+            } => {
+                c.positive(&format!("{p}.duration_s"), *duration_s, "s");
+                c.non_negative(&format!("{p}.magnitude_m"), *magnitude_m, "m");
+                if let Some(q) = probability
+                    && !(0.0..=1.0).contains(q)
+                {
+                    c.error(
+                        &format!("{p}.probability"),
+                        format!("{q} is outside [0, 1]"),
+                        "default 1: every fix in the burst is an outlier",
+                    );
+                }
+            }
+            Fault::DvlLoss { duration_s } => {
+                if let Some(d) = duration_s {
+                    c.positive(&format!("{p}.duration_s"), *d, "s");
+                }
+            }
+            Fault::CurrentStep { speed_m_s, .. } => {
+                c.non_negative(&format!("{p}.speed_m_s"), *speed_m_s, "m/s");
+            }
+        }
+        let sensor_fault = !matches!(
+            entry.fault,
+            Fault::ThrusterDead { .. }
+                | Fault::ThrusterStuck { .. }
+                | Fault::ThrusterDegraded { .. }
+                | Fault::CurrentStep { .. }
+        );
+        if sensor_fault && w.estimator.kind.as_deref() != Some("ekf") {
+            c.warning(
+                &format!("{p}.kind"),
+                format!(
+                    "a `{}` fault has no effect: the vehicle navigates on the truth",
+                    entry.fault.kind()
+                ),
+                "sensor faults act on the EKF's sensors: set [estimator] kind = \"ekf\"",
+            );
         }
     }
 }

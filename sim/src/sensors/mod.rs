@@ -39,7 +39,7 @@ pub use config::{
     CompassConfig, DepthConfig, DvlConfig, GyroConfig, MAX_LATENCY_S, ObstacleTrackerConfig,
     SensorConfigError, SensorsConfig, UsblConfig,
 };
-pub use suite::{SensorStats, SensorSuite, TimedMeasurements};
+pub use suite::{SensorChannel, SensorFault, SensorStats, SensorSuite, TimedMeasurements};
 pub use tracker::ObstacleTracker;
 
 /// The true vehicle state the sensors measure.

@@ -87,6 +87,123 @@ pub struct SensorSuite {
     gyro: Channel,
     stats: SensorStats,
     last_usbl_outlier: bool,
+    seed: u64,
+    faults: Faults,
+}
+
+/// A sensor of the suite, as a fault names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensorChannel {
+    /// USBL position fix `[x, y]`.
+    Usbl,
+    /// Pressure depth.
+    Depth,
+    /// Compass heading.
+    Compass,
+    /// DVL velocity `[u, v, w]`.
+    Dvl,
+    /// Yaw-rate gyro.
+    Gyro,
+}
+
+impl SensorChannel {
+    /// The channel called `name` in a world file (`usbl`, `depth`, `compass`, `dvl`, `gyro`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "usbl" => Self::Usbl,
+            "depth" => Self::Depth,
+            "compass" => Self::Compass,
+            "dvl" => Self::Dvl,
+            "gyro" => Self::Gyro,
+            _ => return None,
+        })
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A sensor fault (issue 16), injected with [`SensorSuite::inject`] at the time it
+/// takes effect. Times are absolute (simulated s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SensorFault {
+    /// From now on, `bias` is added to the channel's output (replacing an earlier
+    /// bias fault): USBL `[x, y]` (m), depth `[z]` (m), compass `[ψ]` (rad), DVL
+    /// `[u, v, w]` (m/s), gyro `[r]` (rad/s); unused components are ignored.
+    Bias {
+        /// The sensor.
+        channel: SensorChannel,
+        /// The bias, per component.
+        bias: [f64; 3],
+    },
+    /// Until `until_s`, the channel keeps delivering (at its rate, with its dropouts)
+    /// the last value it delivered before the fault.
+    Frozen {
+        /// The sensor.
+        channel: SensorChannel,
+        /// End of the freeze (s; `f64::INFINITY` for the rest of the run).
+        until_s: f64,
+    },
+    /// Until `until_s`, each delivered USBL fix is an outlier of `magnitude_m` (m, in
+    /// the direction the fix's own draw gives) with probability `probability`, drawn
+    /// from a separate stream so that the noise of the other fixes does not shift.
+    UsblOutliers {
+        /// End of the burst (s).
+        until_s: f64,
+        /// Horizontal offset of an outlier (m).
+        magnitude_m: f64,
+        /// Chance that a fix in the burst is an outlier, in `[0, 1]`.
+        probability: f64,
+    },
+    /// Until `until_s`, the DVL delivers nothing (its samples count as lost).
+    DvlLoss {
+        /// End of the loss (s; `f64::INFINITY` for the rest of the run).
+        until_s: f64,
+    },
+}
+
+/// The faults in effect, per channel.
+#[derive(Debug, Clone)]
+struct Faults {
+    bias: [[f64; 3]; 5],
+    frozen_until: [f64; 5],
+    /// Last delivered output per channel (the value a freeze holds).
+    last: [Option<[f64; 3]>; 5],
+    /// A freeze holds this value (set when the freeze starts).
+    held: [Option<[f64; 3]>; 5],
+    usbl_burst: Option<(f64, f64, f64)>,
+    burst_rng: SimRng,
+    dvl_lost_until: f64,
+}
+
+impl Faults {
+    fn new(seed: u64) -> Self {
+        Self {
+            bias: [[0.0; 3]; 5],
+            frozen_until: [f64::NEG_INFINITY; 5],
+            last: [None; 5],
+            held: [None; 5],
+            usbl_burst: None,
+            burst_rng: SimRng::derive(seed, "usbl-outlier-burst"),
+            dvl_lost_until: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The output of `channel` at `t` for the fault-free value `v`: biased, or the
+    /// held value while frozen.
+    fn output(&mut self, channel: SensorChannel, t: f64, v: [f64; 3]) -> [f64; 3] {
+        let i = channel.index();
+        let b = self.bias[i];
+        let biased = [v[0] + b[0], v[1] + b[1], v[2] + b[2]];
+        if t < self.frozen_until[i]
+            && let Some(h) = self.held[i]
+        {
+            return h;
+        }
+        self.last[i] = Some(biased);
+        biased
+    }
 }
 
 impl SensorSuite {
@@ -153,7 +270,33 @@ impl SensorSuite {
             config: config.clone(),
             stats: SensorStats::default(),
             last_usbl_outlier: false,
+            seed,
+            faults: Faults::new(seed),
         })
+    }
+
+    /// Injects a sensor fault that takes effect from now on (issue 16).
+    pub fn inject(&mut self, fault: SensorFault) {
+        let f = &mut self.faults;
+        match fault {
+            SensorFault::Bias { channel, bias } => f.bias[channel.index()] = bias,
+            SensorFault::Frozen { channel, until_s } => {
+                let i = channel.index();
+                f.frozen_until[i] = until_s;
+                f.held[i] = f.last[i];
+            }
+            SensorFault::UsblOutliers {
+                until_s,
+                magnitude_m,
+                probability,
+            } => f.usbl_burst = Some((until_s, magnitude_m, probability)),
+            SensorFault::DvlLoss { until_s } => f.dvl_lost_until = until_s,
+        }
+    }
+
+    /// The run's seed the suite was made with.
+    pub fn seed(&self) -> u64 {
+        self.seed
     }
 
     /// The configuration.
@@ -206,17 +349,27 @@ impl SensorSuite {
             let rng = &mut self.usbl.rng;
             let nx = cfg.usbl.noise_std_m * rng.normal();
             let ny = cfg.usbl.noise_std_m * rng.normal();
-            let outlier = rng.chance(cfg.usbl.outlier_probability);
+            let mut outlier = rng.chance(cfg.usbl.outlier_probability);
             let dir = rng.uniform_range(0.0, core::f64::consts::TAU);
+            let mut magnitude = cfg.usbl.outlier_magnitude_m;
             match s {
                 Some((taken, s)) if delivered => {
+                    let faults = &mut self.faults;
+                    if let Some((until, mag, q)) = faults.usbl_burst
+                        && t < until
+                        && faults.burst_rng.chance(q)
+                    {
+                        outlier = true;
+                        magnitude = mag;
+                    }
                     let (mut x, mut y) = (s.eta[0] + nx, s.eta[1] + ny);
                     if outlier {
-                        x += cfg.usbl.outlier_magnitude_m * dir.cos();
-                        y += cfg.usbl.outlier_magnitude_m * dir.sin();
+                        x += magnitude * dir.cos();
+                        y += magnitude * dir.sin();
                         self.stats.usbl_outliers += 1;
                     }
                     self.last_usbl_outlier = outlier;
+                    let [x, y, _] = faults.output(SensorChannel::Usbl, t, [x, y, 0.0]);
                     put(taken, &mut |m| m.usbl_xy = Some([x, y]));
                     self.stats.usbl_fixes += 1;
                 }
@@ -229,7 +382,10 @@ impl SensorSuite {
             let delivered = delivered && s.is_some();
             count(&mut self.stats.depth, delivered);
             if let (true, Some((taken, s))) = (delivered, s) {
-                put(taken, &mut |m| m.depth = Some(s.eta[2] + n));
+                let [z, ..] = self
+                    .faults
+                    .output(SensorChannel::Depth, t, [s.eta[2] + n, 0.0, 0.0]);
+                put(taken, &mut |m| m.depth = Some(z));
             }
         }
         if let Some(delivered) = self.compass.poll(t) {
@@ -238,7 +394,10 @@ impl SensorSuite {
             let delivered = delivered && s.is_some();
             count(&mut self.stats.compass, delivered);
             if let (true, Some((taken, s))) = (delivered, s) {
-                put(taken, &mut |m| m.heading = Some(wrap_angle(s.eta[3] + n)));
+                let [psi, ..] =
+                    self.faults
+                        .output(SensorChannel::Compass, t, [s.eta[3] + n, 0.0, 0.0]);
+                put(taken, &mut |m| m.heading = Some(wrap_angle(psi)));
             }
         }
         if let Some(delivered) = self.dvl.poll(t) {
@@ -246,12 +405,15 @@ impl SensorSuite {
             let sd = cfg.dvl.noise_std_m_s;
             let rng = &mut self.dvl.rng;
             let n = [sd * rng.normal(), sd * rng.normal(), sd * rng.normal()];
-            let delivered = delivered && s.is_some();
+            let delivered = delivered && s.is_some() && t >= self.faults.dvl_lost_until;
             count(&mut self.stats.dvl, delivered);
             if let (true, Some((taken, s))) = (delivered, s) {
-                put(taken, &mut |m| {
-                    m.dvl_uvw = Some([s.nu[0] + n[0], s.nu[1] + n[1], s.nu[2] + n[2]])
-                });
+                let uvw = self.faults.output(
+                    SensorChannel::Dvl,
+                    t,
+                    [s.nu[0] + n[0], s.nu[1] + n[1], s.nu[2] + n[2]],
+                );
+                put(taken, &mut |m| m.dvl_uvw = Some(uvw));
             }
         }
         if let Some(delivered) = self.gyro.poll(t) {
@@ -260,9 +422,12 @@ impl SensorSuite {
             let delivered = delivered && s.is_some();
             count(&mut self.stats.gyro, delivered);
             if let (true, Some((taken, s))) = (delivered, s) {
-                put(taken, &mut |m| {
-                    m.gyro_r = Some(s.nu[3] + cfg.gyro.bias_rad_s + n)
-                });
+                let [r, ..] = self.faults.output(
+                    SensorChannel::Gyro,
+                    t,
+                    [s.nu[3] + cfg.gyro.bias_rad_s + n, 0.0, 0.0],
+                );
+                put(taken, &mut |m| m.gyro_r = Some(r));
             }
         }
         out.sort_by(|a, b| a.taken_s.total_cmp(&b.taken_s));
