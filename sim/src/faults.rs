@@ -103,8 +103,20 @@ fn apply(
         match (before, thrusters.envelope()) {
             (Some(b), Some(a)) => format!(
                 "thruster {j} {what}; {alloc}; envelope X [{:.0}, {:.0}] → [{:.0}, {:.0}] N, \
-                 Z [{:.0}, {:.0}] → [{:.0}, {:.0}] N",
-                b.min[0], b.max[0], a.min[0], a.max[0], b.min[2], b.max[2], a.min[2], a.max[2]
+                 Z [{:.0}, {:.0}] → [{:.0}, {:.0}] N{}",
+                b.min[0],
+                b.max[0],
+                a.min[0],
+                a.max[0],
+                b.min[2],
+                b.max[2],
+                a.min[2],
+                a.max[2],
+                if a.hover_feasible {
+                    ""
+                } else {
+                    "; τ = 0 is not achievable: the vehicle cannot hold still"
+                }
             ),
             _ => format!("thruster {j} {what}; {alloc}"),
         }
@@ -132,7 +144,7 @@ fn apply(
             thrusters,
             *j,
             ThrusterHealth::Stuck { force_n: *force_n },
-            format!("stuck at {force_n:.1} N"),
+            format!("stuck at {force_n:.2} N"),
         ),
         Fault::ThrusterDegraded {
             thruster: j,

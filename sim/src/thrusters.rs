@@ -210,3 +210,83 @@ impl ThrusterSystem {
         self.limiter.reset(&DVector::zeros(n));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use seaband_vehicles::builtin;
+
+    fn settle(t: &mut ThrusterSystem, tau: &Vector4<f64>) -> Vector4<f64> {
+        // Rate limits: command the same τ long enough for the outputs to settle.
+        for _ in 0..2000 {
+            t.command(tau, 0.01);
+        }
+        t.last().achieved_tau
+    }
+
+    #[test]
+    fn a_dead_thruster_produces_nothing_and_the_others_make_up_for_it() {
+        let model = builtin::argus_mini();
+        let mut ft = ThrusterSystem::new(&model).unwrap();
+        ft.fail(0, ThrusterHealth::Dead).unwrap();
+        // Half the surge the five working thrusters can give on its own (the envelope),
+        // plus heave from the untouched vertical pair: feasible, so reached exactly.
+        let env = *ft.envelope().unwrap();
+        let tau = Vector4::new(0.5 * env.max[0], 0.0, 30.0, 0.0);
+        let mut healthy = ThrusterSystem::new(&model).unwrap();
+        let before = settle(&mut healthy, &tau);
+        assert!((before - tau).norm() < 1e-6, "{before}");
+
+        let got = settle(&mut ft, &tau);
+        assert_eq!(ft.last().forces[0], 0.0);
+        assert!((got - tau).norm() < 1e-3 * tau.norm(), "FT: {got} vs {tau}");
+
+        let mut plain = ThrusterSystem::new(&model).unwrap();
+        plain.set_fault_tolerant(false);
+        plain.fail(0, ThrusterHealth::Dead).unwrap();
+        let lost = settle(&mut plain, &tau);
+        assert_eq!(plain.last().forces[0], 0.0);
+        assert!(
+            (lost - tau).norm() > 10.0,
+            "without FT the dead thruster's share is lost: {lost}"
+        );
+    }
+
+    #[test]
+    fn a_stuck_thruster_pushes_whatever_it_is_told() {
+        let model = builtin::argus_mini();
+        let mut t = ThrusterSystem::new(&model).unwrap();
+        t.fail(1, ThrusterHealth::Stuck { force_n: 40.0 }).unwrap();
+        for tau in [Vector4::zeros(), Vector4::new(-50.0, 0.0, 0.0, 0.0)] {
+            settle(&mut t, &tau);
+            assert_eq!(t.last().forces[1], 40.0);
+        }
+        // Open-loop thruster commands obey the plant's faults too.
+        t.fail(2, ThrusterHealth::Degraded { fraction: 0.5 })
+            .unwrap();
+        let f = DVector::from_element(6, 100.0);
+        for _ in 0..2000 {
+            t.command_forces(&f, 0.01);
+        }
+        let y = &t.last().forces;
+        assert_eq!(y[1], 40.0);
+        assert!((y[2] - 0.5 * model.thrusters[2].f_max).abs() < 1e-9, "{y}");
+        assert_eq!(y[0], 100.0);
+    }
+
+    #[test]
+    fn a_bad_fault_is_an_error_and_changes_nothing() {
+        let model = builtin::argus_mini();
+        let mut t = ThrusterSystem::new(&model).unwrap();
+        assert!(
+            t.fail(6, ThrusterHealth::Dead)
+                .unwrap_err()
+                .contains("6 thrusters")
+        );
+        assert!(
+            t.fail(0, ThrusterHealth::Degraded { fraction: 2.0 })
+                .is_err()
+        );
+        assert!(t.health().iter().all(|h| *h == ThrusterHealth::Healthy));
+    }
+}

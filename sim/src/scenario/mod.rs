@@ -237,4 +237,70 @@ waypoints = [[5, 0, 2]]
             "both spellings at once must be refused"
         );
     }
+
+    #[test]
+    fn faults_parse_and_bad_ones_are_located() {
+        let ok = format!(
+            "{MINIMAL}\n[estimator]\nkind = \"ekf\"\n\n[[faults]]\nt_s = 60\nkind = \"thruster_stuck\"\nthruster = 1\nforce_n = 50\n\n[[faults]]\nt_s = 5\nkind = \"dvl_loss\"\n"
+        );
+        let w = parse(&ok).unwrap();
+        assert_eq!(w.file.faults.len(), 2);
+        assert_eq!(
+            w.file.faults[0].fault,
+            Fault::ThrusterStuck {
+                thruster: 1,
+                force_n: 50.0
+            }
+        );
+        assert_eq!(w.file.faults[1].fault, Fault::DvlLoss { duration_s: None });
+        assert!(w.warnings.is_empty(), "{:?}", w.warnings);
+
+        let cases: [(&str, &str, &str); 6] = [
+            (
+                "kind = \"thruster_exploded\"\nthruster = 0",
+                "thruster_exploded",
+                "",
+            ),
+            ("kind = \"thruster_dead\"", "missing field `thruster`", ""),
+            ("kind = \"thruster_dead\"\nthruster = -1", "", ""),
+            (
+                "kind = \"thruster_degraded\"\nthruster = 0\nfraction = 1.5",
+                "outside [0, 1]",
+                "faults[0].fraction",
+            ),
+            (
+                "kind = \"sensor_bias\"\nsensor = \"sonar\"\nbias = [1]",
+                "unknown sensor `sonar`",
+                "faults[0].sensor",
+            ),
+            (
+                "kind = \"sensor_bias\"\nsensor = \"dvl\"\nbias = [1]",
+                "takes 3 bias component(s)",
+                "faults[0].bias",
+            ),
+        ];
+        for (body, message, field) in cases {
+            let text = format!("{MINIMAL}\n[[faults]]\nt_s = 1\n{body}\n");
+            let err = parse(&text).unwrap_err();
+            let d = &err.diagnostics()[0];
+            assert!(d.message.contains(message), "{body}: {err}");
+            if !field.is_empty() {
+                assert_eq!(d.field, field, "{body}: {err}");
+            }
+            // Located on or after the `[[faults]]` line.
+            let line = text.lines().position(|l| l == "[[faults]]").unwrap() + 1;
+            assert!(d.line >= line, "{body}: {d}");
+        }
+        let negative = format!("{MINIMAL}\n[[faults]]\nt_s = -1\nkind = \"dvl_loss\"\n");
+        let err = parse(&negative).unwrap_err();
+        assert_eq!(err.diagnostics()[0].field, "faults[0].t_s", "{err}");
+        // A sensor fault without an EKF does nothing: a warning says so.
+        let truth = format!("{MINIMAL}\n[[faults]]\nt_s = 1\nkind = \"dvl_loss\"\n");
+        let w = parse(&truth).unwrap();
+        assert!(
+            w.warnings[0].message.contains("no effect"),
+            "{:?}",
+            w.warnings
+        );
+    }
 }

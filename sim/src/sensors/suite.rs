@@ -471,3 +471,97 @@ impl TruthState {
         Self { eta, nu }
     }
 }
+
+#[cfg(test)]
+mod fault_tests {
+    use super::*;
+
+    fn run(suite: &mut SensorSuite, from: f64, to: f64) -> Vec<(f64, Measurements)> {
+        let mut out = Vec::new();
+        let mut k = (from * 10.0).round() as u64;
+        while (k as f64) / 10.0 < to {
+            let t = k as f64 / 10.0;
+            let truth = TruthState::new(
+                Vector4::new(t * 0.1, 2.0, 3.0 + 0.01 * t, 0.2),
+                Vector4::new(0.1, 0.0, 0.01, 0.0),
+            );
+            out.push((t, suite.sample(t, &truth)));
+            k += 1;
+        }
+        out
+    }
+
+    #[test]
+    fn dvl_loss_bias_and_freeze_act_from_their_time_only() {
+        let cfg = SensorsConfig::default();
+        let mut clean = SensorSuite::new(&cfg, 7).unwrap();
+        let mut faulty = SensorSuite::new(&cfg, 7).unwrap();
+        let a = run(&mut clean, 0.0, 10.0);
+        let b = run(&mut faulty, 0.0, 10.0);
+        assert_eq!(a, b, "no fault injected: identical");
+        faulty.inject(SensorFault::DvlLoss { until_s: 20.0 });
+        faulty.inject(SensorFault::Bias {
+            channel: SensorChannel::Depth,
+            bias: [0.5, 0.0, 0.0],
+        });
+        faulty.inject(SensorFault::Frozen {
+            channel: SensorChannel::Compass,
+            until_s: f64::INFINITY,
+        });
+        let a = run(&mut clean, 10.0, 30.0);
+        let b = run(&mut faulty, 10.0, 30.0);
+        let frozen = b.iter().find_map(|(_, m)| m.heading).unwrap();
+        let mut moved = false;
+        for ((t, ma), (_, mb)) in a.iter().zip(&b) {
+            if *t < 20.0 {
+                assert!(mb.dvl_uvw.is_none(), "DVL lost at {t}");
+            } else {
+                assert_eq!(ma.dvl_uvw, mb.dvl_uvw, "DVL back at {t}");
+            }
+            if let (Some(za), Some(zb)) = (ma.depth, mb.depth) {
+                assert!((zb - za - 0.5).abs() < 1e-12, "depth bias at {t}");
+            }
+            if let Some(h) = mb.heading {
+                assert_eq!(h, frozen, "compass frozen at {t}");
+                moved |= ma.heading != Some(h);
+            }
+        }
+        assert!(moved, "the clean compass is noisy, the frozen one is not");
+        assert!(a.iter().any(|(_, m)| m.usbl_xy.is_some()));
+        // The other channels' noise is untouched by the faults.
+        for ((_, ma), (_, mb)) in a.iter().zip(&b) {
+            assert_eq!(ma.usbl_xy, mb.usbl_xy);
+            assert_eq!(ma.gyro_r, mb.gyro_r);
+        }
+    }
+
+    #[test]
+    fn a_usbl_outlier_burst_offsets_every_fix_inside_it() {
+        let cfg = SensorsConfig::default();
+        let mut clean = SensorSuite::new(&cfg, 3).unwrap();
+        let mut faulty = SensorSuite::new(&cfg, 3).unwrap();
+        faulty.inject(SensorFault::UsblOutliers {
+            until_s: 60.0,
+            magnitude_m: 5.0,
+            probability: 1.0,
+        });
+        let a = run(&mut clean, 0.0, 90.0);
+        let b = run(&mut faulty, 0.0, 90.0);
+        let mut inside = 0;
+        for ((t, ma), (_, mb)) in a.iter().zip(&b) {
+            if let (Some(pa), Some(pb)) = (ma.usbl_xy, mb.usbl_xy) {
+                let d = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
+                if *t < 60.0 {
+                    inside += 1;
+                    // 5 m off the clean fix, or |5 − m₀| when the clean fix was itself
+                    // an outlier of magnitude m₀ (same direction draw).
+                    assert!(d > 0.0, "fix at {t} not offset");
+                } else if *t >= 60.0 {
+                    assert_eq!(d, 0.0, "fix at {t} after the burst");
+                }
+            }
+        }
+        assert!(inside >= 5, "{inside} fixes in the burst");
+        assert!(faulty.stats().usbl_outliers >= inside);
+    }
+}

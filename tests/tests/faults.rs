@@ -1,0 +1,134 @@
+//! Issue 16: the fault worlds. A dead horizontal thruster on paper case 6.2.2 slows the
+//! mission but it completes; with fault-tolerant allocation off the same fault makes it
+//! fail (honestly: measured, not asserted by fiat). Thruster indices are checked against
+//! the vehicle.
+
+use seaband_sim::build::build;
+use seaband_sim::gnc::{RunOptions, RunOutput, run_world};
+use seaband_sim::scenario::{LoadedWorld, load_world, parse_world};
+
+fn run(world: &LoadedWorld) -> RunOutput {
+    let built = build(world).unwrap_or_else(|e| panic!("{e}"));
+    run_world(world, &built, &RunOptions::default(), None, None, None)
+        .unwrap_or_else(|e| panic!("{}: {e}", world.name()))
+}
+
+fn world(name: &str) -> LoadedWorld {
+    let path = seaband_tests::workspace().join(format!("worlds/{name}.toml"));
+    load_world(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The world `name` with `[controller] fault_tolerant_allocation = false`.
+fn without_fault_tolerance(name: &str) -> LoadedWorld {
+    let path = seaband_tests::workspace().join(format!("worlds/{name}.toml"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("[controller]\n"));
+    let off = text.replacen(
+        "[controller]\n",
+        "[controller]\nfault_tolerant_allocation = false\n",
+        1,
+    );
+    let w = parse_world(&off, &path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!build(&w).unwrap().fault_tolerant_allocation);
+    w
+}
+
+#[test]
+fn a_dead_thruster_slows_the_mission_but_it_completes_and_the_fault_is_recorded() {
+    let healthy = run(&world("field-virtual-obstacles"));
+    let dead = run(&world("fault-thruster-dead"));
+    assert!(healthy.metrics.passed && dead.metrics.passed);
+    assert!(dead.metrics.mission_complete && dead.metrics.collisions.is_empty());
+    let (t0, t1) = (
+        healthy.metrics.mission_time_s.unwrap(),
+        dead.metrics.mission_time_s.unwrap(),
+    );
+    assert!(
+        t1 > t0 + 5.0,
+        "dead thruster {t1:.1} s vs healthy {t0:.1} s"
+    );
+    let f = &dead.metrics.faults;
+    assert_eq!(f.len(), 1, "{f:?}");
+    assert_eq!((f[0].time_s, f[0].kind.as_str()), (60.0, "thruster_dead"));
+    assert!(healthy.metrics.faults.is_empty());
+    // The event log carries it too (the recording gets the same events).
+    assert!(
+        dead.events
+            .iter()
+            .any(|e| e.kind == "fault" && e.time_s == 60.0 && e.text.contains("thruster 0 dead"))
+    );
+    println!("mission time: healthy {t0:.1} s, thruster 0 dead at 60 s {t1:.1} s");
+}
+
+#[test]
+fn without_fault_tolerant_allocation_the_dead_thruster_world_fails() {
+    let out = run(&without_fault_tolerance("fault-thruster-dead"));
+    let m = &out.metrics;
+    assert!(
+        !m.mission_complete,
+        "the pseudo-inverse over a dead thruster should not complete 6.2.2: {:?}",
+        m.mission_time_s
+    );
+    let reached = m
+        .waypoints
+        .iter()
+        .filter(|w| w.reached_at_s.is_some())
+        .count();
+    assert!(reached < m.waypoints.len());
+    // The world's own expectations catch it: all_waypoints_reached does not hold.
+    assert!(
+        m.expectations
+            .iter()
+            .any(|e| e.expectation.starts_with("all waypoints") && !e.held && !e.passed),
+        "{:?}",
+        m.expectations
+    );
+    println!("fault-tolerant allocation off: {reached}/4 waypoints");
+}
+
+#[test]
+fn without_fault_tolerant_allocation_a_stuck_thruster_collides() {
+    let on = run(&world("fault-thruster-stuck"));
+    let off = run(&without_fault_tolerance("fault-thruster-stuck"));
+    assert!(
+        on.metrics.passed,
+        "the stuck world states its known failures"
+    );
+    assert!(on.metrics.collisions.is_empty());
+    assert!(
+        !off.metrics.collisions.is_empty(),
+        "without fault tolerance the stuck thruster drives the vehicle into an obstacle"
+    );
+    let reached = |o: &RunOutput| {
+        o.metrics
+            .waypoints
+            .iter()
+            .filter(|w| w.reached_at_s.is_some())
+            .count()
+    };
+    assert!(reached(&on) > reached(&off));
+}
+
+#[test]
+fn a_thruster_index_beyond_the_vehicle_is_an_error() {
+    let path = seaband_tests::workspace().join("worlds/fault-thruster-dead.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let bad = text.replacen("thruster = 0\n", "thruster = 6\n", 1);
+    let w = parse_world(&bad, &path).unwrap();
+    let err = build(&w).unwrap_err();
+    let d = &err.diagnostics()[0];
+    assert_eq!(d.field, "faults[0].thruster", "{err}");
+    assert!(d.message.contains("this vehicle has 6 thrusters"), "{err}");
+    let line = bad.lines().position(|l| l == "thruster = 6").unwrap() + 1;
+    assert_eq!(d.line, line, "{err}");
+    let stuck = text.replacen(
+        "kind = \"thruster_dead\"\nthruster = 0\n",
+        "kind = \"thruster_stuck\"\nthruster = 0\nforce_n = 500\n",
+        1,
+    );
+    let err = build(&parse_world(&stuck, &path).unwrap()).unwrap_err();
+    assert!(
+        err.to_string().contains("outside thruster 0's limits"),
+        "{err}"
+    );
+}
