@@ -17,9 +17,10 @@
 //! |---|---|
 //! | [`hydro`] | the Rapier plugin: Eq. (1) applied to a rigid body |
 //! | [`environment`] | current, waves, seafloor |
-//! | [`thrusters`] | allocation, saturation, rate limit |
+//! | [`thrusters`] | allocation, saturation, rate limit, thruster faults, fault-tolerant allocation |
+//! | [`faults`] | the world's `[[faults]]`, applied at their time (issue 16) |
 //! | [`physics`] | the Rapier world: vehicle, obstacles, contacts |
-//! | [`sensors`] | USBL, depth, compass, DVL, gyro, obstacle tracker |
+//! | [`sensors`] | USBL, depth, compass, DVL, gyro, obstacle tracker; sensor faults |
 //! | [`scenario`] | world files: format, validation, located errors |
 //! | [`build`] | from a world file to the objects of a run |
 //! | [`motion`], [`net_pen`], [`obj`] | obstacle motions, the net pen, OBJ meshes |
