@@ -275,6 +275,28 @@ mod tests {
     }
 
     #[test]
+    fn a_dead_vertical_thruster_halves_the_heave_envelope() {
+        let model = builtin::argus_mini();
+        let mut t = ThrusterSystem::new(&model).unwrap();
+        let before = *t.envelope().unwrap();
+        t.fail(4, ThrusterHealth::Dead).unwrap();
+        let after = *t.envelope().unwrap();
+        assert!(
+            (after.max[2] - before.max[2] / 2.0).abs() < 1e-3,
+            "{after:?}"
+        );
+        assert!(
+            (after.min[2] - before.min[2] / 2.0).abs() < 1e-3,
+            "{after:?}"
+        );
+        // Beyond the halved envelope the heave is cut at it, surge untouched.
+        let tau = Vector4::new(40.0, 0.0, 0.9 * before.max[2], 0.0);
+        let got = settle(&mut t, &tau);
+        assert!((got[2] - after.max[2]).abs() < 1e-3 * after.max[2], "{got}");
+        assert!((got[0] - 40.0).abs() < 1e-3, "{got}");
+    }
+
+    #[test]
     fn a_bad_fault_is_an_error_and_changes_nothing() {
         let model = builtin::argus_mini();
         let mut t = ThrusterSystem::new(&model).unwrap();

@@ -132,3 +132,15 @@ fn a_thruster_index_beyond_the_vehicle_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn a_fault_world_is_deterministic() {
+    let w = world("fault-dvl-usbl");
+    let (a, b) = (run(&w), run(&w));
+    assert_eq!(a.metrics, b.metrics);
+    assert_eq!(a.metrics.faults.len(), 2);
+    assert!(
+        a.metrics.estimation.max_horizontal_m > 1.5,
+        "the burst must show"
+    );
+}
