@@ -87,7 +87,17 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
                             sim_s: Some(out.metrics.duration_s),
                             seconds: started.elapsed().as_secs_f64(),
                             detail: if failed.is_empty() {
-                                format!("{} expectations held", out.metrics.expectations.len())
+                                let all = out.metrics.expectations.len();
+                                let known =
+                                    out.metrics.expectations.iter().filter(|e| !e.held).count();
+                                if known == 0 {
+                                    format!("{all} expectations held")
+                                } else {
+                                    format!(
+                                        "{} of {all} expectations held, {known} failed as known (xfail)",
+                                        all - known
+                                    )
+                                }
                             } else {
                                 failed.join("; ")
                             },
