@@ -1,0 +1,502 @@
+//! [`Pilot`]: the guidance → reference → controller path of Fig. 3 / Fig. 11, once.
+
+use alloc::vec::Vec;
+
+use nalgebra::{ComplexField, Vector3, Vector4};
+use seaband_autopilot::{
+    AutopilotError, ControlFeedback, ControlReference, Controller, GstaParams, HeadingReference,
+    HeadingReferenceParams, PiSlidingModeParams, VelocityReference, VelocityReferenceParams,
+    unwrap_towards, wrap_angle,
+};
+use seaband_planner::global::{Fallback, FallbackParams, FallbackReport};
+use seaband_planner::guidance::guidance;
+use seaband_planner::{
+    Band, BandError, BandParams, BandStatus, GuidanceOutput, GuidanceParams, ObstacleSet,
+    ParamsError, Seafloor, UpdateReport, Vec3,
+};
+use seaband_vehicles::VehicleModel;
+
+use crate::frames::{course_velocity_world, world_to_body};
+
+/// Horizontal distance (m) from the vehicle to the band's next bubble below which the course
+/// χ_d of Eq. (24) is taken as undefined and the heading setpoint is held (a bubble nearly
+/// straight above or below: `atan2` of two tiny numbers would swing ψ_d around).
+pub const HEADING_HOLD_HORIZONTAL_M: f64 = 0.05;
+
+/// The low-level controller the pilot runs, built for the nominal model given to
+/// [`Pilot::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControllerConfig {
+    /// The GSTA of Eq. (27)–(30).
+    Gsta(GstaParams),
+    /// The lab PI velocity + sliding-mode heading controller of Sec. 5.2.1.
+    PiSlidingMode(PiSlidingModeParams),
+    /// No controller: [`Control::tau`] is `None` (the setpoints go to an autopilot that
+    /// closes the loop itself, e.g. ArduSub's GUIDED mode, or to an open-loop schedule).
+    None,
+}
+
+/// Everything a [`Pilot`] is made of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PilotConfig {
+    /// The elastic band (Sec. 3).
+    pub band: BandParams,
+    /// The guidance law (Eq. 23–26, or 32).
+    pub guidance: GuidanceParams,
+    /// The global fallback stepped after every band update (stuck detection, global search,
+    /// reseed; with `enabled = false` only the stuck detector). `None`: no fallback at all
+    /// (the simulator's `[planner] enabled = false`).
+    pub fallback: Option<FallbackParams>,
+    /// The low-level controller.
+    pub controller: ControllerConfig,
+    /// The velocity reference model (Fossen ch. 12).
+    pub velocity_reference: VelocityReferenceParams,
+    /// The heading reference model (Fossen ch. 12).
+    pub heading_reference: HeadingReferenceParams,
+}
+
+/// The navigation state the pilot steers from: an estimate (the EKF's, or the truth in a
+/// simulator world without one), never more than a real vehicle would have.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavState {
+    /// `η = [x, y, z, ψ]` (m, world NED; rad).
+    pub eta: Vector4<f64>,
+    /// `ν = [u, v, w, r]` (m/s body FRD; rad/s).
+    pub nu: Vector4<f64>,
+}
+
+impl NavState {
+    /// The position (m, world NED).
+    pub fn position(&self) -> Vec3 {
+        Vec3::new(self.eta[0], self.eta[1], self.eta[2])
+    }
+}
+
+/// What the reference models are asked to follow.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// Desired body velocity `[u, v, w]` (m/s, FRD), Eq. (23).
+    pub velocity_body: Vector3<f64>,
+    /// Desired heading ψ_d (rad, any branch: it is unwrapped towards the heading reference);
+    /// `None` keeps the previous heading setpoint.
+    pub heading: Option<f64>,
+}
+
+impl Target {
+    /// Zero velocity, the heading setpoint kept.
+    pub fn hold() -> Self {
+        Self {
+            velocity_body: Vector3::zeros(),
+            heading: None,
+        }
+    }
+
+    /// A world-frame velocity (m/s, NED) and a heading, for a vehicle heading `psi` (rad):
+    /// `v_body = R_z(ψ)ᵀ v_world`.
+    pub fn from_world(velocity_world: &Vector3<f64>, heading: f64, psi: f64) -> Self {
+        Self {
+            velocity_body: world_to_body(psi, velocity_world),
+            heading: Some(heading),
+        }
+    }
+}
+
+/// Where the pilot stands after a planning step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PilotStatus {
+    /// No mission, or none could be built: the pilot holds.
+    Idle,
+    /// Flying the band: its status after this step's update (and the fallback's reseed).
+    /// The pilot follows the band whatever the status (the paper's rule); a vehicle that must
+    /// be conservative holds on `Blocked` itself.
+    Band(BandStatus),
+    /// Every waypoint reached: the pilot holds (zero velocity, heading kept) and no longer
+    /// updates the band.
+    Done,
+}
+
+/// The planning half of a step ([`Pilot::plan`]): band, fallback and guidance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Where the mission stands.
+    pub status: PilotStatus,
+    /// Waypoints popped in this step (on the navigation estimate).
+    pub waypoints_reached: usize,
+    /// Desired velocity (m/s, world NED), Eq. (23); zero when holding.
+    pub velocity_setpoint_world: Vector3<f64>,
+    /// Desired heading ψ_d = χ_d (rad, wrapped), Sec. 4.1; the held one when the next bubble
+    /// is nearly straight above or below ([`HEADING_HOLD_HORIZONTAL_M`]) or when holding.
+    pub heading: f64,
+    /// The same setpoint for the reference models.
+    pub target: Target,
+    /// The band update of this step (after a reseed, the reseed's, with this update's popped
+    /// waypoints); `None` when idle or done.
+    pub report: Option<UpdateReport>,
+    /// The fallback's step, if the pilot has a fallback and updated the band.
+    pub fallback: Option<FallbackReport>,
+    /// The guidance law's output (Eq. 23–26), when it ran.
+    pub guidance: Option<GuidanceOutput>,
+}
+
+/// The control half of a step ([`Pilot::control`]): reference models and controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Control {
+    /// The reference models' output.
+    pub reference: ControlReference,
+    /// `τ = [X, Y, Z, N]` (N, N·m, body FRD); `None` without a controller. A controller
+    /// error gives zero force (neutral) and sets [`Control::fault`].
+    pub tau: Option<Vector4<f64>>,
+    /// A reference model or the controller refused this step's input.
+    pub fault: Option<AutopilotError>,
+}
+
+/// One [`Pilot::step`]: both halves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PilotOutput {
+    /// Band, fallback and guidance (status, waypoints reached, velocity and heading setpoints).
+    pub plan: Plan,
+    /// Reference models and controller (reference, τ).
+    pub control: Control,
+}
+
+/// Why a pilot or a mission could not be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PilotError {
+    /// The band's parameters or the mission.
+    #[error("the band: {0}")]
+    Band(#[from] BandError),
+    /// The guidance or fallback parameters.
+    #[error("{what}: {source}")]
+    Params {
+        /// Which part.
+        what: &'static str,
+        /// Why.
+        source: ParamsError,
+    },
+    /// A reference model or the controller.
+    #[error("{what}: {source}")]
+    Autopilot {
+        /// Which part.
+        what: &'static str,
+        /// Why.
+        source: AutopilotError,
+    },
+}
+
+fn autopilot(what: &'static str) -> impl Fn(AutopilotError) -> PilotError {
+    move |source| PilotError::Autopilot { what, source }
+}
+
+/// The pilot: the elastic band and its fallback, the guidance law, both reference models and
+/// the low-level controller, stepped at the GNC rate from a navigation estimate.
+///
+/// Decided here, once, for every vehicle that flies it:
+/// * **Heading.** ψ_d = χ_d (Sec. 4.1), unwrapped towards the heading reference so the
+///   shortest turn is taken; held when the next bubble is within
+///   [`HEADING_HOLD_HORIZONTAL_M`] horizontally (course undefined) and while holding.
+/// * **ν̇.** The controller's feedback carries the backward difference of consecutive
+///   navigation velocities (zero at the first step): an estimate, as on a real vehicle,
+///   never the true acceleration. (The GSTA's default `AccelerationSource::Model` does not
+///   read it; `AccelerationSource::Feedback` does.)
+/// * **Faults.** A controller error gives zero force for that step (neutral), not the last
+///   force.
+#[derive(Debug, Clone)]
+pub struct Pilot {
+    config: PilotConfig,
+    band: Option<Band>,
+    fallback: Option<Fallback>,
+    done: bool,
+    velocity_reference: VelocityReference,
+    heading_reference: Option<HeadingReference>,
+    /// The heading setpoint ψ_d given to the heading reference (unwrapped).
+    psi_target: Option<f64>,
+    controller: Option<Controller>,
+    last_nu: Option<Vector4<f64>>,
+}
+
+impl Pilot {
+    /// A pilot without a mission; `model` is the controller's nominal model (not the plant).
+    pub fn new(config: PilotConfig, model: &VehicleModel) -> Result<Self, PilotError> {
+        config.band.validate().map_err(|source| PilotError::Params {
+            what: "the band",
+            source,
+        })?;
+        config
+            .guidance
+            .validate()
+            .map_err(|source| PilotError::Params {
+                what: "the guidance",
+                source,
+            })?;
+        if let Some(f) = &config.fallback {
+            Fallback::new(f.clone()).map_err(|source| PilotError::Params {
+                what: "the global fallback",
+                source,
+            })?;
+        }
+        let controller = match config.controller {
+            ControllerConfig::Gsta(p) => {
+                Some(Controller::gsta(p, model).map_err(autopilot("the GSTA"))?)
+            }
+            ControllerConfig::PiSlidingMode(p) => Some(
+                Controller::pi_sliding_mode(p, model)
+                    .map_err(autopilot("the PI/sliding-mode controller"))?,
+            ),
+            ControllerConfig::None => None,
+        };
+        let velocity_reference = VelocityReference::new(config.velocity_reference)
+            .map_err(autopilot("the velocity reference"))?;
+        // Checked now, built at the first heading (the mission's or the first control step's).
+        HeadingReference::new(config.heading_reference, 0.0)
+            .map_err(autopilot("the heading reference"))?;
+        Ok(Self {
+            config,
+            band: None,
+            fallback: None,
+            done: false,
+            velocity_reference,
+            heading_reference: None,
+            psi_target: None,
+            controller,
+            last_nu: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PilotConfig {
+        &self.config
+    }
+
+    /// A new mission from the vehicle at `position` (m, NED) with heading `heading` (rad): a
+    /// new band and a fresh fallback. The reference models and the controller keep their
+    /// state (the vehicle is moving); the first mission also starts the heading reference.
+    pub fn set_mission(
+        &mut self,
+        position: Vec3,
+        heading: f64,
+        waypoints: &[Vec3],
+    ) -> Result<(), PilotError> {
+        self.band = None;
+        self.done = false;
+        let band = Band::new(self.config.band.clone(), position, waypoints)?;
+        self.fallback = match &self.config.fallback {
+            Some(p) => Some(Fallback::new(p.clone()).map_err(|source| PilotError::Params {
+                what: "the global fallback",
+                source,
+            })?),
+            None => None,
+        };
+        self.band = Some(band);
+        self.start_heading(heading);
+        Ok(())
+    }
+
+    fn start_heading(&mut self, heading: f64) {
+        if self.heading_reference.is_none() {
+            self.heading_reference =
+                HeadingReference::new(self.config.heading_reference, heading).ok();
+        }
+        if self.psi_target.is_none() {
+            self.psi_target = Some(heading);
+        }
+    }
+
+    /// The band, once a mission is set.
+    pub fn band(&self) -> Option<&Band> {
+        self.band.as_ref()
+    }
+
+    /// The fallback, once a mission is set.
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.fallback.as_ref()
+    }
+
+    /// The waypoints not yet reached (empty without a mission).
+    pub fn remaining_waypoints(&self) -> &[Vec3] {
+        self.band.as_ref().map_or(&[], Band::remaining_waypoints)
+    }
+
+    /// Every waypoint of the mission reached.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The heading setpoint now (rad, wrapped), if any.
+    pub fn heading_setpoint(&self) -> Option<f64> {
+        self.psi_target.map(wrap_angle)
+    }
+
+    /// One GNC step of `dt` (s) from `nav`, with the obstacles and the seafloor as the
+    /// vehicle sees them: [`Pilot::plan`], then [`Pilot::control`] of its target.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        nav: &NavState,
+        obstacles: &ObstacleSet,
+        seafloor: &Seafloor,
+    ) -> PilotOutput {
+        let plan = self.plan(dt, nav, obstacles, seafloor);
+        let control = self.control(dt, nav, &plan.target);
+        PilotOutput { plan, control }
+    }
+
+    /// The planning half: band update (Sec. 3, Algorithm 1; waypoints popped on `nav`), the
+    /// fallback's step, and the guidance law (Eq. 23–26 / 32) with the heading rule. A vehicle
+    /// with a failsafe between planning and control (the driver) calls the halves itself.
+    pub fn plan(
+        &mut self,
+        dt: f64,
+        nav: &NavState,
+        obstacles: &ObstacleSet,
+        seafloor: &Seafloor,
+    ) -> Plan {
+        let held = self.heading_setpoint().unwrap_or(nav.eta[3]);
+        let hold = |status| Plan {
+            status,
+            waypoints_reached: 0,
+            velocity_setpoint_world: Vector3::zeros(),
+            heading: held,
+            target: Target::hold(),
+            report: None,
+            fallback: None,
+            guidance: None,
+        };
+        let Some(band) = self.band.as_mut() else {
+            return hold(PilotStatus::Idle);
+        };
+        if self.done {
+            return hold(PilotStatus::Done);
+        }
+        let p = nav.position();
+        let mut report = band.update(p, obstacles, seafloor);
+        let mut fallback = None;
+        if let Some(f) = self.fallback.as_mut() {
+            let fb = f.step(dt, band, &report, obstacles, seafloor);
+            if let Some(r) = fb.reseeded {
+                // The reseed's report supersedes the update's; the waypoints the update
+                // popped stay popped.
+                report = UpdateReport {
+                    waypoints_reached: report.waypoints_reached,
+                    ..r
+                };
+            }
+            fallback = Some(fb);
+        }
+        if band.is_finished() || band.remaining_waypoints().is_empty() {
+            self.done = true;
+            return Plan {
+                waypoints_reached: report.waypoints_reached,
+                report: Some(report),
+                fallback,
+                ..hold(PilotStatus::Done)
+            };
+        }
+        let g = guidance(
+            &self.config.guidance,
+            band.params(),
+            band.bubbles(),
+            p,
+            nav.eta[3],
+        );
+        // ψ_d = χ_d (Sec. 4.1); the course is undefined with the next bubble straight above
+        // or below: keep the last heading then.
+        let next = band.bubbles().get(1).map(|b| b.center - p);
+        let heading = next
+            .is_some_and(|d| <f64 as ComplexField>::hypot(d.x, d.y) > HEADING_HOLD_HORIZONTAL_M)
+            .then_some(g.heading);
+        Plan {
+            status: PilotStatus::Band(report.status),
+            waypoints_reached: report.waypoints_reached,
+            velocity_setpoint_world: course_velocity_world(g.course, g.elevation, g.speed),
+            heading: heading.map_or(held, wrap_angle),
+            target: Target {
+                velocity_body: g.v_d_body,
+                heading,
+            },
+            report: Some(report),
+            fallback,
+            guidance: Some(g),
+        }
+    }
+
+    /// The reference models alone, one step of `dt` (s) towards `target` (for a vehicle whose
+    /// force comes from elsewhere this step; [`Pilot::control`] calls it).
+    pub fn reference_step(
+        &mut self,
+        dt: f64,
+        nav: &NavState,
+        target: &Target,
+    ) -> (ControlReference, Option<AutopilotError>) {
+        self.start_heading(nav.eta[3]);
+        let mut fault = None;
+        let current = self.heading_reference.as_ref().map(|h| h.output().0);
+        if let (Some(h), Some(c)) = (target.heading, current) {
+            self.psi_target = Some(unwrap_towards(c, h));
+        }
+        let psi_target = self.psi_target.unwrap_or(nav.eta[3]);
+        let (v_d, v_dot_d) = self
+            .velocity_reference
+            .update(dt, &target.velocity_body)
+            .unwrap_or_else(|e| {
+                fault = Some(e);
+                (Vector3::zeros(), Vector3::zeros())
+            });
+        let (psi_d, psi_dot_d, psi_ddot_d) = match self.heading_reference.as_mut() {
+            Some(h) => h.update(dt, psi_target).unwrap_or_else(|e| {
+                fault = Some(e);
+                (psi_target, 0.0, 0.0)
+            }),
+            None => (psi_target, 0.0, 0.0),
+        };
+        let reference = ControlReference {
+            v_d,
+            v_dot_d,
+            psi_d,
+            psi_dot_d,
+            psi_ddot_d,
+        };
+        (reference, fault)
+    }
+
+    /// The control half: the reference models one step of `dt` (s) towards `target`, then the
+    /// controller on `nav`.
+    pub fn control(&mut self, dt: f64, nav: &NavState, target: &Target) -> Control {
+        let (reference, mut fault) = self.reference_step(dt, nav, target);
+        // ν̇ as a real vehicle has it: from its own velocity estimates.
+        let nu_dot = match self.last_nu {
+            Some(prev) if dt > 0.0 => (nav.nu - prev) / dt,
+            _ => Vector4::zeros(),
+        };
+        self.last_nu = Some(nav.nu);
+        let feedback = ControlFeedback::from_state(&nav.eta, &nav.nu, &nu_dot);
+        let tau = self.controller.as_mut().map(|c| {
+            c.update(dt, &feedback, &reference).unwrap_or_else(|e| {
+                fault = Some(e);
+                Vector4::zeros()
+            })
+        });
+        Control {
+            reference,
+            tau,
+            fault,
+        }
+    }
+
+    /// Reports the force actually applied after thruster saturation and rate limits (the
+    /// GSTA's anti-windup).
+    pub fn report_applied(&mut self, tau_applied: &Vector4<f64>) {
+        if let Some(c) = self.controller.as_mut() {
+            c.report_applied(tau_applied);
+        }
+    }
+
+    /// The band's bubbles as `[x, y, z, r]` (m), for logs and viewers.
+    pub fn band_xyzr(&self) -> Vec<[f64; 4]> {
+        self.band.as_ref().map_or_else(Vec::new, |b| {
+            b.bubbles()
+                .iter()
+                .map(|b| [b.center.x, b.center.y, b.center.z, b.radius])
+                .collect()
+        })
+    }
+}
