@@ -76,7 +76,12 @@ mod tests {
     fn eq_23_body_velocity_is_the_rotated_world_velocity() {
         // Course 40°, elevation −10° (down), heading 100°: the body velocity of Eq. (23),
         // U [cos Γ cos(χ − ψ), cos Γ sin(χ − ψ), −sin Γ], is R_z(ψ)ᵀ of the world one.
-        let (chi, gamma, psi, u) = (40f64.to_radians(), -10f64.to_radians(), 100f64.to_radians(), 0.3);
+        let (chi, gamma, psi, u) = (
+            40f64.to_radians(),
+            -10f64.to_radians(),
+            100f64.to_radians(),
+            0.3,
+        );
         let body = world_to_body(psi, &course_velocity_world(chi, gamma, u));
         let expected = Vector3::new(
             u * gamma.cos() * (chi - psi).cos(),

@@ -56,7 +56,7 @@ mod pilot;
 
 pub use frames::{body_to_world, course_velocity_world, world_to_body};
 pub use pilot::{
-    Control, ControllerConfig, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot, PilotConfig,
-    PilotError, PilotOutput, PilotStatus, Plan, Target,
+    Control, ControllerConfig, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot, PilotConfig, PilotError,
+    PilotOutput, PilotStatus, Plan, Target,
 };
 pub use seaband_autopilot::{unwrap_towards, wrap_angle};

@@ -217,10 +217,13 @@ pub struct Pilot {
 impl Pilot {
     /// A pilot without a mission; `model` is the controller's nominal model (not the plant).
     pub fn new(config: PilotConfig, model: &VehicleModel) -> Result<Self, PilotError> {
-        config.band.validate().map_err(|source| PilotError::Params {
-            what: "the band",
-            source,
-        })?;
+        config
+            .band
+            .validate()
+            .map_err(|source| PilotError::Params {
+                what: "the band",
+                source,
+            })?;
         config
             .guidance
             .validate()
@@ -280,10 +283,12 @@ impl Pilot {
         self.done = false;
         let band = Band::new(self.config.band.clone(), position, waypoints)?;
         self.fallback = match &self.config.fallback {
-            Some(p) => Some(Fallback::new(p.clone()).map_err(|source| PilotError::Params {
-                what: "the global fallback",
-                source,
-            })?),
+            Some(p) => Some(
+                Fallback::new(p.clone()).map_err(|source| PilotError::Params {
+                    what: "the global fallback",
+                    source,
+                })?,
+            ),
             None => None,
         };
         self.band = Some(band);

@@ -29,14 +29,14 @@ use std::time::Instant;
 use nalgebra::{Vector3, Vector4};
 use rapier3d_f64::prelude::RigidBodyHandle;
 use seaband_autopilot::{
-    AutopilotError, ControlFeedback, ControlReference, Controller, Ekf, EkfState, HeadingReference,
-    HeadingReferenceParams, HistoryParams, Measurements, ModelPerturbation, VelocityReference,
-    VelocityReferenceParams, unwrap_towards, wrap_angle,
+    AutopilotError, ControlReference, Ekf, EkfState, HeadingReferenceParams, HistoryParams,
+    Measurements, ModelPerturbation, VelocityReferenceParams, wrap_angle,
 };
-use seaband_planner::global::Fallback;
-use seaband_planner::guidance::guidance;
+use seaband_gnc::{
+    ControllerConfig, NavState, Pilot, PilotConfig, PilotError, PilotStatus, Target,
+};
 use seaband_planner::{
-    Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Progress, Seafloor, UpdateReport, Vec3,
+    Band, BandStatus, Obstacle, ObstacleId, ObstacleSet, Progress, Seafloor, Vec3,
     pose_from_translation_yaw,
 };
 use seaband_vehicles::VehicleModel;
@@ -257,6 +257,37 @@ pub fn ekf_history(max_latency_s: f64, gnc_dt: f64) -> HistoryParams {
     }
 }
 
+/// The [`Pilot`] configuration of `built`: its band, guidance and controller, the global
+/// fallback only with the planner on, the default reference models. An open-loop world
+/// (`OpenLoop`, `OpenLoopThrusters`) gets no controller: its schedule is the force.
+pub fn pilot_config(built: &BuiltWorld) -> PilotConfig {
+    PilotConfig {
+        band: built.band.clone(),
+        guidance: built.guidance.clone(),
+        // Issue 13: stuck detection + global search + reseed, after every band update. With
+        // `[planner] fallback = false` only the stuck detector runs (the paper's band alone).
+        fallback: built.planner_enabled.then(|| built.fallback.clone()),
+        controller: match &built.controller {
+            ControllerChoice::Gsta(p) => ControllerConfig::Gsta(*p),
+            ControllerChoice::PiSlidingMode(p) => ControllerConfig::PiSlidingMode(*p),
+            ControllerChoice::OpenLoop(_) | ControllerChoice::OpenLoopThrusters(_) => {
+                ControllerConfig::None
+            }
+        },
+        velocity_reference: VelocityReferenceParams::default(),
+        heading_reference: HeadingReferenceParams::default(),
+    }
+}
+
+fn pilot_error(e: PilotError) -> RunError {
+    let (what, message) = match e {
+        PilotError::Band(e) => ("the band", e.to_string()),
+        PilotError::Params { what, source } => (what, source.to_string()),
+        PilotError::Autopilot { what, source } => (what, source.to_string()),
+    };
+    RunError::Setup { what, message }
+}
+
 /// Runs a world to the end and evaluates its expectations.
 pub fn run_world(
     world: &LoadedWorld,
@@ -351,48 +382,28 @@ pub fn run_world(
         net_state = Some((id, collider, Vec::<[f64; 3]>::new()));
     }
 
-    // Band, guidance, control, navigation.
+    // Band, guidance, control: the pilot (seaband-gnc), the same one the driver flies.
+    // Neither the controller nor the EKF is given the plant (issue 10 §1.7).
+    let models = nominal_models(built)?;
+    let mut pilot = Pilot::new(pilot_config(built), &models.controller).map_err(pilot_error)?;
     let waypoints: Vec<Vec3> = built.mission.iter().map(|p| v3(*p)).collect();
-    let start = v3(built.start);
-    let mut band = Band::new(built.band.clone(), start, &waypoints)
-        .map_err(|e| setup("the band")(e.to_string()))?;
-    // Issue 13: stuck detection + global search + reseed, after every band update. With
-    // `[planner] fallback = false` only the stuck detector runs (the paper's band alone).
-    let mut fallback = Fallback::new(built.fallback.clone())
-        .map_err(|e| setup("the global fallback")(e.to_string()))?;
+    pilot
+        .set_mission(v3(built.start), built.start_heading, &waypoints)
+        .map_err(pilot_error)?;
+    let open_loop = match &built.controller {
+        ControllerChoice::OpenLoop(s) => Some(s),
+        _ => None,
+    };
+    let open_loop_thrusters = match &built.controller {
+        ControllerChoice::OpenLoopThrusters(s) => Some(s),
+        _ => None,
+    };
     let mut was_stuck = false;
     let mut was_holding = false;
     let empty = ObstacleSet::new();
     let no_floor = Seafloor::None;
     let mut thrusters =
         ThrusterSystem::new(&built.vehicle).map_err(|e| setup("the thrusters")(e.to_string()))?;
-    let mut open_loop = None;
-    let mut open_loop_thrusters = None;
-    // Neither the controller nor the EKF is given the plant (issue 10 §1.7).
-    let models = nominal_models(built)?;
-    let mut controller = match &built.controller {
-        ControllerChoice::Gsta(p) => Some(
-            Controller::gsta(*p, &models.controller)
-                .map_err(|e| setup("the GSTA")(e.to_string()))?,
-        ),
-        ControllerChoice::PiSlidingMode(p) => Some(
-            Controller::pi_sliding_mode(*p, &models.controller)
-                .map_err(|e| setup("the PI/sliding-mode controller")(e.to_string()))?,
-        ),
-        ControllerChoice::OpenLoop(s) => {
-            open_loop = Some(s.clone());
-            None
-        }
-        ControllerChoice::OpenLoopThrusters(s) => {
-            open_loop_thrusters = Some(s.clone());
-            None
-        }
-    };
-    let mut vel_ref = VelocityReference::new(VelocityReferenceParams::default())
-        .map_err(|e| setup("the velocity reference")(e.to_string()))?;
-    let mut head_ref =
-        HeadingReference::new(HeadingReferenceParams::default(), built.start_heading)
-            .map_err(|e| setup("the heading reference")(e.to_string()))?;
     let (mut ekf, mut sensors) = match (&built.estimator, &models.estimator) {
         (EstimatorChoice::Ekf { params, .. }, Some(nominal)) => {
             // Late samples are fused at the time they were taken (issue 10 §1.10):
@@ -480,7 +491,6 @@ pub fn run_world(
     let mut reached = 0usize;
     let mut done_at: Option<f64> = None;
     let mut last_status = "ok";
-    let mut psi_target = built.start_heading;
     let mut next_progress = 0.0;
     let mut sim_time = 0.0;
 
@@ -562,7 +572,6 @@ pub fn run_world(
                 _ => (truth.eta, truth.nu, None),
             };
             let nav_p = Vec3::new(nav_eta[0], nav_eta[1], nav_eta[2]);
-            let nav_psi = nav_eta[3];
             if ekf.is_some() {
                 metrics.estimate_sample(arr(&nav_p), [truth.eta[0], truth.eta[1], truth.eta[2]]);
             }
@@ -609,8 +618,12 @@ pub fn run_world(
 
             // External setpoints (SIL) or our own planner and guidance.
             let mut planner_us = 0.0;
-            let mut v_target = Vector3::zeros();
+            let mut target = Target::hold();
             let mut force_override = None;
+            let nav = NavState {
+                eta: nav_eta,
+                nu: nav_nu,
+            };
             if let Some(ext) = external.as_deref_mut() {
                 let st = ExternalState {
                     time_s: t,
@@ -651,112 +664,102 @@ pub fn run_world(
                         velocity_world,
                         heading,
                     } => {
-                        let (s, c) = truth.eta[3].sin_cos();
-                        let vw = Vector3::from(velocity_world);
-                        v_target = Vector3::new(c * vw.x + s * vw.y, -s * vw.x + c * vw.y, vw.z);
-                        psi_target = unwrap_towards(head_ref.output().0, heading);
+                        target = Target::from_world(
+                            &Vector3::from(velocity_world),
+                            heading,
+                            truth.eta[3],
+                        );
                     }
                     ExternalSetpoint::Force { tau } => force_override = Some(Vector4::from(tau)),
-                    ExternalSetpoint::Hold => {
-                        v_target = Vector3::zeros();
-                    }
+                    ExternalSetpoint::Hold => {}
                 }
             } else if done_at.is_none() {
                 let wall = Instant::now();
-                let mut report = if built.planner_enabled {
-                    band.update(nav_p, &planner_obstacles, &built.seafloor)
+                // Band update, fallback (issue 13; only with the planner on) and guidance.
+                let plan = if built.planner_enabled {
+                    pilot.plan(gdt, &nav, &planner_obstacles, &built.seafloor)
                 } else {
-                    band.update(nav_p, &empty, &no_floor)
+                    pilot.plan(gdt, &nav, &empty, &no_floor)
                 };
-                if built.planner_enabled {
-                    let fb = fallback.step(
-                        built.gnc_dt,
-                        &mut band,
-                        &report,
-                        &planner_obstacles,
-                        &built.seafloor,
-                    );
-                    let stuck = matches!(fb.progress, Progress::Stuck { .. });
-                    metrics.planner.stuck += u64::from(stuck);
-                    if stuck && !was_stuck {
-                        let msg = format!("planner stuck: {:?}", fb.progress);
-                        emit(&mut events, &mut sink, t, EventLevel::Warn, "planner", msg);
-                    }
-                    was_stuck = stuck;
-                    if let Some(r) = fb.reseeded {
-                        // The reseed's report supersedes the update's, but the waypoints the
-                        // update popped stay popped.
-                        let popped = report.waypoints_reached;
-                        report = UpdateReport {
-                            waypoints_reached: popped,
-                            ..r
-                        };
-                        if !fb.holding {
-                            metrics.planner.reseeds += 1;
-                            let msg = format!(
-                                "band reseeded along a global path ({} bubbles)",
-                                r.bubbles
-                            );
-                            emit(&mut events, &mut sink, t, EventLevel::Info, "planner", msg);
+                if let Some(report) = plan.report {
+                    if let Some(fb) = plan.fallback {
+                        let stuck = matches!(fb.progress, Progress::Stuck { .. });
+                        metrics.planner.stuck += u64::from(stuck);
+                        if stuck && !was_stuck {
+                            let msg = format!("planner stuck: {:?}", fb.progress);
+                            emit(&mut events, &mut sink, t, EventLevel::Warn, "planner", msg);
                         }
+                        was_stuck = stuck;
+                        if let Some(r) = fb.reseeded {
+                            // (The pilot's report is the reseed's, with the update's popped
+                            // waypoints.)
+                            if !fb.holding {
+                                metrics.planner.reseeds += 1;
+                                let msg = format!(
+                                    "band reseeded along a global path ({} bubbles)",
+                                    r.bubbles
+                                );
+                                emit(&mut events, &mut sink, t, EventLevel::Info, "planner", msg);
+                            }
+                        }
+                        metrics.planner.held += u64::from(fb.holding);
+                        if fb.holding != was_holding {
+                            let msg = if fb.holding {
+                                "band held on the global path (the paper's band relapsed)"
+                            } else {
+                                "band released from the global path"
+                            };
+                            emit(
+                                &mut events,
+                                &mut sink,
+                                t,
+                                EventLevel::Warn,
+                                "planner",
+                                msg.into(),
+                            );
+                        }
+                        was_holding = fb.holding;
                     }
-                    metrics.planner.held += u64::from(fb.holding);
-                    if fb.holding != was_holding {
-                        let msg = if fb.holding {
-                            "band held on the global path (the paper's band relapsed)"
-                        } else {
-                            "band released from the global path"
+                    planner_us = wall.elapsed().as_secs_f64() * 1e6;
+                    metrics.planner_time(planner_us);
+                    metrics.planner.updates += 1;
+                    metrics.planner.insertions += report.insertions as u64;
+                    metrics.planner.removals += report.removals as u64;
+                    metrics.planner.max_bubbles = metrics.planner.max_bubbles.max(report.bubbles);
+                    let status = match &report.status {
+                        BandStatus::Ok => {
+                            metrics.planner.ok += 1;
+                            "ok"
+                        }
+                        BandStatus::Degraded(_) => {
+                            metrics.planner.degraded += 1;
+                            "degraded"
+                        }
+                        BandStatus::Blocked(_) => {
+                            metrics.planner.blocked += 1;
+                            "blocked"
+                        }
+                    };
+                    if status != last_status {
+                        let level = match status {
+                            "ok" => EventLevel::Info,
+                            "degraded" => EventLevel::Warn,
+                            _ => EventLevel::Error,
                         };
                         emit(
                             &mut events,
                             &mut sink,
                             t,
-                            EventLevel::Warn,
+                            level,
                             "planner",
-                            msg.into(),
+                            format!("planner {status}: {:?}", report.status),
                         );
+                        last_status = status;
                     }
-                    was_holding = fb.holding;
-                }
-                planner_us = wall.elapsed().as_secs_f64() * 1e6;
-                metrics.planner_time(planner_us);
-                metrics.planner.updates += 1;
-                metrics.planner.insertions += report.insertions as u64;
-                metrics.planner.removals += report.removals as u64;
-                metrics.planner.max_bubbles = metrics.planner.max_bubbles.max(report.bubbles);
-                let status = match &report.status {
-                    BandStatus::Ok => {
-                        metrics.planner.ok += 1;
-                        "ok"
-                    }
-                    BandStatus::Degraded(_) => {
-                        metrics.planner.degraded += 1;
-                        "degraded"
-                    }
-                    BandStatus::Blocked(_) => {
-                        metrics.planner.blocked += 1;
-                        "blocked"
-                    }
-                };
-                if status != last_status {
-                    let level = match status {
-                        "ok" => EventLevel::Info,
-                        "degraded" => EventLevel::Warn,
-                        _ => EventLevel::Error,
-                    };
-                    emit(
-                        &mut events,
-                        &mut sink,
-                        t,
-                        level,
-                        "planner",
-                        format!("planner {status}: {:?}", report.status),
-                    );
-                    last_status = status;
                 }
                 // The vehicle pops waypoints on its own navigation estimate; the
                 // metrics judge them on the truth (issue 10 §1.2).
-                for _ in 0..report.waypoints_reached {
+                for _ in 0..plan.waypoints_reached {
                     if reached < built.mission.len() {
                         let text = metrics.mark_reached(
                             &mut reached,
@@ -775,58 +778,38 @@ pub fn run_world(
                         );
                     }
                 }
-                if band.is_finished() || reached >= built.mission.len() {
+                if plan.status == PilotStatus::Done || reached >= built.mission.len() {
                     done_at = Some(t);
                 } else {
-                    let g = guidance(
-                        &built.guidance,
-                        band.params(),
-                        band.bubbles(),
-                        nav_p,
-                        nav_psi,
-                    );
-                    v_target = Vector3::new(g.v_d_body.x, g.v_d_body.y, g.v_d_body.z);
-                    // ψ_d = χ_d (Sec. 4.1); keep the last heading when the course is
-                    // undefined (next bubble straight above or below).
-                    let next = band.bubbles().get(1).map(|b| b.center - nav_p);
-                    if next.is_some_and(|d| d.x.hypot(d.y) > 0.05) {
-                        psi_target = unwrap_towards(head_ref.output().0, g.heading);
-                    }
+                    // ψ_d = χ_d, held while the course is undefined (the pilot's rule).
+                    target = plan.target;
                 }
             }
             if done_at.is_some() && external.is_none() {
-                v_target = Vector3::zeros();
+                target = Target::hold();
             }
 
-            // Low-level control.
-            let (v_d, v_dot_d) = vel_ref
-                .update(gdt, &v_target)
-                .unwrap_or((Vector3::zeros(), Vector3::zeros()));
-            let (psi_d, psi_dot_d, psi_ddot_d) = head_ref
-                .update(gdt, psi_target)
-                .unwrap_or((psi_target, 0.0, 0.0));
-            let reference = ControlReference {
-                v_d,
-                v_dot_d,
-                psi_d,
-                psi_dot_d,
-                psi_ddot_d,
+            // Low-level control: the pilot's reference models, then its controller unless
+            // the force comes from elsewhere (SIL force setpoints, open-loop schedules).
+            let (reference, pilot_tau) = if force_override.is_some() {
+                (pilot.reference_step(gdt, &nav, &target).0, None)
+            } else {
+                let c = pilot.control(gdt, &nav, &target);
+                (c.reference, c.tau)
             };
-            let feedback = ControlFeedback::from_state(&nav_eta, &nav_nu, &truth.nu_dot);
             tau_cmd = if let Some(tau) = force_override {
                 tau
             } else if let Some(schedule) = &open_loop {
                 let row = schedule.iter().rev().find(|r| r[0] <= t).copied();
                 row.map_or(Vector4::zeros(), |r| Vector4::new(r[1], r[2], r[3], r[4]))
-            } else if let Some(c) = controller.as_mut() {
+            } else if let Some(tau) = pilot_tau {
                 metrics.tracking_sample([
                     truth.nu[0] - reference.v_d.x,
                     truth.nu[1] - reference.v_d.y,
                     truth.nu[2] - reference.v_d.z,
                     wrap_angle(truth.eta[3] - reference.psi_d),
                 ]);
-                c.update(gdt, &feedback, &reference)
-                    .unwrap_or(Vector4::zeros())
+                tau
             } else {
                 Vector4::zeros()
             };
@@ -851,14 +834,14 @@ pub fn run_world(
                     y_hat: nav_eta[1],
                     z_hat: nav_eta[2],
                     clearance_m: metrics_clearance_now(&physics, vid, &obstacles),
-                    bubbles: band.bubbles().len(),
+                    bubbles: pilot.band().map_or(0, |b| b.bubbles().len()),
                 });
             }
             if let Some(s) = sink.as_deref_mut() {
                 let snap = snapshot(
                     t,
                     &truth,
-                    &band,
+                    pilot.band(),
                     &obstacles,
                     &reference,
                     thrusters.last(),
@@ -893,9 +876,7 @@ pub fn run_world(
         };
         let achieved = report.achieved_tau;
         tau_hat = achieved;
-        if let Some(c) = controller.as_mut() {
-            c.report_applied(&achieved);
-        }
+        pilot.report_applied(&achieved);
         physics.set_vehicle_thrust(vid, &achieved);
         for o in &mut obstacles {
             if o.motion.is_static() {
@@ -1167,7 +1148,7 @@ fn vehicle_box(model: &seaband_vehicles::VehicleModel) -> [f64; 3] {
 fn snapshot(
     t: f64,
     truth: &crate::hydro::VehicleState,
-    band: &Band,
+    band: Option<&Band>,
     obstacles: &[SimObstacle],
     reference: &ControlReference,
     thrust: &crate::thrusters::ThrustReport,
@@ -1189,7 +1170,7 @@ fn snapshot(
         clearances.push(d);
     }
     let forces = band
-        .forces()
+        .map_or(&[][..], |b| b.forces())
         .iter()
         .map(|f| TBubbleForces {
             internal: arr(&f.internal),
@@ -1227,7 +1208,7 @@ fn snapshot(
             rotation_xyzw: yaw_quat(truth.eta[3]),
         }),
         bubbles: band
-            .bubbles()
+            .map_or(&[][..], |b| b.bubbles())
             .iter()
             .map(|b| (arr(&b.center), b.radius))
             .collect(),
@@ -1269,6 +1250,6 @@ fn snapshot(
             .collect(),
         estimates,
         planner_time_s: planner_us * 1e-6,
-        bubble_count: band.bubbles().len(),
+        bubble_count: band.map_or(0, |b| b.bubbles().len()),
     }
 }
