@@ -505,3 +505,162 @@ impl Pilot {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use seaband_autopilot::{AccelerationSource, GstaParams};
+
+    fn config(controller: ControllerConfig) -> PilotConfig {
+        PilotConfig {
+            band: BandParams::field(),
+            guidance: GuidanceParams::field(),
+            fallback: Some(FallbackParams::default()),
+            controller,
+            velocity_reference: VelocityReferenceParams::default(),
+            heading_reference: HeadingReferenceParams::default(),
+        }
+    }
+
+    fn pilot(controller: ControllerConfig) -> Pilot {
+        Pilot::new(config(controller), &seaband_vehicles::builtin::argus_mini()).unwrap()
+    }
+
+    fn nav(p: Vec3, psi: f64) -> NavState {
+        NavState {
+            eta: Vector4::new(p.x, p.y, p.z, psi),
+            nu: Vector4::zeros(),
+        }
+    }
+
+    #[test]
+    fn idle_without_a_mission() {
+        let mut pilot = pilot(ControllerConfig::Gsta(GstaParams::field()));
+        let out = pilot.step(
+            0.1,
+            &nav(Vec3::zeros(), 0.4),
+            &ObstacleSet::new(),
+            &Seafloor::None,
+        );
+        assert_eq!(out.plan.status, PilotStatus::Idle);
+        assert_eq!(out.plan.velocity_setpoint_world, Vector3::zeros());
+        assert_eq!(out.plan.heading, 0.4);
+        assert!(
+            out.control
+                .tau
+                .is_some_and(|t| t.iter().all(|x| x.is_finite()))
+        );
+    }
+
+    #[test]
+    fn heading_follows_the_course_and_velocity_is_eq_23() {
+        let mut pilot = pilot(ControllerConfig::None);
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        pilot
+            .set_mission(p, 0.0, &[Vec3::new(0.0, 20.0, 5.0)])
+            .unwrap();
+        let out = pilot.step(0.1, &nav(p, 0.0), &ObstacleSet::new(), &Seafloor::None);
+        let g = out.plan.guidance.unwrap();
+        assert!((out.plan.heading - core::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert_eq!(out.plan.target.heading, Some(g.heading));
+        // The world setpoint rotated into the body is the guidance's body velocity.
+        let body = world_to_body(0.0, &out.plan.velocity_setpoint_world);
+        assert!(
+            (body - g.v_d_body).norm() < 1e-12,
+            "{body:?} vs {:?}",
+            g.v_d_body
+        );
+        assert!(out.control.tau.is_none());
+    }
+
+    #[test]
+    fn heading_is_held_when_the_next_bubble_is_straight_below() {
+        // A dive: the course of Eq. (24) is undefined, the heading setpoint stays at 0.7 rad.
+        let mut pilot = pilot(ControllerConfig::Gsta(GstaParams::field()));
+        let p = Vec3::new(8.0, 15.0, 3.0);
+        pilot
+            .set_mission(p, 0.7, &[Vec3::new(8.0, 15.0, 12.0)])
+            .unwrap();
+        for _ in 0..20 {
+            let out = pilot.step(0.1, &nav(p, 0.7), &ObstacleSet::new(), &Seafloor::None);
+            assert!(matches!(out.plan.status, PilotStatus::Band(_)));
+            assert_eq!(out.plan.target.heading, None);
+            assert_eq!(out.plan.heading, 0.7);
+            assert!(out.plan.velocity_setpoint_world.z > 0.0);
+            assert!((out.control.reference.psi_d - 0.7).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn heading_turns_the_short_way_across_pi() {
+        // Heading 3.0 rad, course −3.0 rad (just past south-west of west): the reference turns
+        // +0.28 rad through π, not −6 rad through 0.
+        let mut pilot = pilot(ControllerConfig::None);
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        let wp = p + Vec3::new((-3.0f64).cos(), (-3.0f64).sin(), 0.0) * 20.0;
+        pilot.set_mission(p, 3.0, &[wp]).unwrap();
+        let mut psi_d = 3.0;
+        for _ in 0..50 {
+            let out = pilot.step(0.1, &nav(p, 3.0), &ObstacleSet::new(), &Seafloor::None);
+            assert!(out.control.reference.psi_d >= psi_d - 1e-12);
+            psi_d = out.control.reference.psi_d;
+        }
+        assert!(psi_d > 3.0 && psi_d < 3.0 + 0.3, "ψ_d = {psi_d}");
+    }
+
+    #[test]
+    fn done_holds_and_stops_updating_the_band() {
+        let mut pilot = pilot(ControllerConfig::Gsta(GstaParams::field()));
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        pilot
+            .set_mission(p, 0.2, &[Vec3::new(0.1, 0.0, 5.0)])
+            .unwrap();
+        let out = pilot.step(0.1, &nav(p, 0.2), &ObstacleSet::new(), &Seafloor::None);
+        assert_eq!(out.plan.status, PilotStatus::Done);
+        assert_eq!(out.plan.waypoints_reached, 1);
+        assert_eq!(out.plan.velocity_setpoint_world, Vector3::zeros());
+        assert!(pilot.is_done());
+        let again = pilot.step(0.1, &nav(p, 0.2), &ObstacleSet::new(), &Seafloor::None);
+        assert_eq!(again.plan.status, PilotStatus::Done);
+        assert_eq!(again.plan.report, None);
+        assert_eq!(again.plan.waypoints_reached, 0);
+        // A new mission flies again.
+        pilot
+            .set_mission(p, 0.2, &[Vec3::new(10.0, 0.0, 5.0)])
+            .unwrap();
+        let out = pilot.step(0.1, &nav(p, 0.2), &ObstacleSet::new(), &Seafloor::None);
+        assert!(matches!(out.plan.status, PilotStatus::Band(_)));
+    }
+
+    #[test]
+    fn acceleration_feedback_is_the_difference_of_the_estimates() {
+        // With AccelerationSource::Feedback the GSTA reads ν̇ from the feedback: the pilot
+        // gives it (ν_k − ν_{k−1})/Δt. Two pilots see the same velocity now but different
+        // previous velocities, so their forces differ; with the same history they agree.
+        let gsta = GstaParams {
+            acceleration: AccelerationSource::Feedback,
+            ..GstaParams::field()
+        };
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        let now = NavState {
+            nu: Vector4::new(0.2, 0.0, 0.0, 0.0),
+            ..nav(p, 0.0)
+        };
+        let tau_after = |before: Vector4<f64>| {
+            let mut pilot = pilot(ControllerConfig::Gsta(gsta));
+            pilot
+                .set_mission(p, 0.0, &[Vec3::new(20.0, 0.0, 5.0)])
+                .unwrap();
+            let first = NavState { nu: before, ..now };
+            pilot.control(0.1, &first, &Target::hold());
+            pilot.control(0.1, &now, &Target::hold()).tau.unwrap()
+        };
+        let steady = tau_after(now.nu);
+        let accelerating = tau_after(Vector4::zeros());
+        assert_eq!(steady, tau_after(now.nu));
+        assert!(
+            (steady[0] - accelerating[0]).abs() > 1e-6,
+            "{steady:?} vs {accelerating:?}"
+        );
+    }
+}
