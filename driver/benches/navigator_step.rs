@@ -1,5 +1,6 @@
 //! The driver's planning step ([`BandNavigator::step`]: obstacle-table sync,
-//! band update of Algorithm 1, guidance of Eq. 23–26) on the field case of
+//! band update of Algorithm 1, the global fallback's step, guidance of
+//! Eq. 23–26 — the pilot's plan half) on the field case of
 //! Sec. 6.2.2 (Eq. 35–36, Table 2), at vehicle positions along the first two
 //! legs — the work of one 10 Hz cycle (Sec. 6.1).
 //!
@@ -7,9 +8,12 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
+use seaband_autopilot::{HeadingReferenceParams, VelocityReferenceParams};
 use seaband_driver::band_nav::BandNavigator;
 use seaband_driver::feeds::{ObstacleTable, ObstacleUpdate, ShapeMsg, TrackedObstacle};
 use seaband_driver::navigator::Navigator;
+use seaband_gnc::{ControllerConfig, NavState, PilotConfig};
+use seaband_planner::global::FallbackParams;
 use seaband_planner::{BandParams, GuidanceParams};
 
 fn ball(x: f64, y: f64, z: f64) -> TrackedObstacle {
@@ -45,16 +49,30 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     c.bench_function("navigator_step/field_6_2_2_leg_w1_w2", |b| {
-        let mut nav = BandNavigator::new(BandParams::field(), GuidanceParams::field());
-        nav.set_mission(Vector3::new(8.0, 13.0, 3.0), &waypoints[1..]);
+        let config = PilotConfig {
+            band: BandParams::field(),
+            guidance: GuidanceParams::field(),
+            fallback: Some(FallbackParams::default()),
+            controller: ControllerConfig::None,
+            velocity_reference: VelocityReferenceParams::default(),
+            heading_reference: HeadingReferenceParams::default(),
+        };
+        let model = seaband_vehicles::builtin::argus_mini();
+        let mut nav = BandNavigator::new(config, &model).expect("field pilot");
+        let psi = std::f64::consts::FRAC_PI_2;
+        nav.set_mission(Vector3::new(8.0, 13.0, 3.0), psi, &waypoints[1..]);
         let mut k = 0;
         b.iter(|| {
             let p = path[k % path.len()];
             k += 1;
             if k % path.len() == 0 {
-                nav.set_mission(path[0], &waypoints[1..]);
+                nav.set_mission(path[0], psi, &waypoints[1..]);
             }
-            std::hint::black_box(nav.step(p, std::f64::consts::FRAC_PI_2, &table))
+            let at = NavState {
+                eta: nalgebra::Vector4::new(p.x, p.y, p.z, psi),
+                nu: nalgebra::Vector4::zeros(),
+            };
+            std::hint::black_box(nav.step(0.1, &at, &table))
         });
     });
 }

@@ -1,6 +1,10 @@
-//! The real [`Navigator`]: the elastic band (Sec. 3, Algorithm 1) and the
-//! guidance law (Sec. 4.1, Eq. 23–26, or Eq. 32 with the lab preset) of
-//! `seaband_planner`.
+//! The real [`Navigator`]: a thin wrapper around [`seaband_gnc::Pilot`], the
+//! pilot the simulator flies too — the elastic band (Sec. 3, Algorithm 1) with
+//! its global fallback, the guidance law (Sec. 4.1, Eq. 23–26, or Eq. 32 with
+//! the lab preset), the reference models and, for `MANUAL_CONTROL`, the GSTA
+//! of Eq. (27)–(30) with the field gains of Sec. 6.2. The heading rule (held
+//! while the next bubble is nearly straight above or below) and the ν̇ the
+//! controller sees are the pilot's.
 //!
 //! The driver's obstacle table (virtual obstacles + the feed) is mirrored into
 //! the planner's [`ObstacleSet`] incrementally: new ids are inserted, moved
@@ -11,22 +15,27 @@
 //! The world-frame velocity sent to ArduSub is Eq. (23) before the rotation
 //! into the body: `v_d,world = R_z(χ_d) R_y(Γ_d) [U_d, 0, 0]ᵀ
 //! = U_d [cos Γ_d cos χ_d, cos Γ_d sin χ_d, −sin Γ_d]ᵀ`, with χ_d from Eq. (24),
-//! Γ_d from Eq. (25) and U_d from Eq. (26); the heading reference is ψ_d = χ_d.
+//! Γ_d from Eq. (25) and U_d from Eq. (26); the heading reference is ψ_d = χ_d
+//! ([`seaband_gnc::course_velocity_world`]).
 
 use std::collections::HashMap;
 
 use nalgebra::Vector3;
-use seaband_planner::guidance::guidance;
-use seaband_planner::{
-    Band, BandParams, BandStatus, GuidanceParams, Obstacle, ObstacleId, ObstacleSet, Seafloor,
-    SpeedLaw,
+use seaband_autopilot::{GstaParams, HeadingReferenceParams, VelocityReferenceParams};
+use seaband_gnc::{
+    ControllerConfig, NavState, Pilot, PilotConfig, PilotError, PilotStatus, Target,
 };
+use seaband_planner::global::FallbackParams;
+use seaband_planner::{
+    BandParams, BandStatus, GuidanceParams, Obstacle, ObstacleId, ObstacleSet, Seafloor, SpeedLaw,
+};
+use seaband_vehicles::VehicleModel;
 
-use crate::config::{DriverConfig, Preset};
+use crate::config::{CommandMode, DriverConfig, Preset};
 use crate::feeds::{ObstacleTable, ShapeMsg, TrackedObstacle};
 use crate::navigator::{NavOutput, NavStatus, Navigator};
 
-/// Parameters the planner or the guidance law refuses.
+/// Parameters the planner, the guidance law or the pilot refuses.
 #[derive(Debug, thiserror::Error)]
 pub enum NavConfigError {
     /// `[planner]`.
@@ -35,6 +44,9 @@ pub enum NavConfigError {
     /// `[guidance]`.
     #[error("[guidance]: {0}")]
     Guidance(seaband_planner::ParamsError),
+    /// The pilot (its controller for the vehicle model, its reference models).
+    #[error("the pilot: {0}")]
+    Pilot(#[from] PilotError),
 }
 
 /// Band parameters from the config: the preset, the overrides, and the
@@ -85,18 +97,27 @@ pub fn guidance_params(cfg: &DriverConfig) -> Result<GuidanceParams, seaband_pla
     Ok(out)
 }
 
-/// Eq. (23) in the world frame: `U [cos Γ cos χ, cos Γ sin χ, −sin Γ]`.
-pub fn world_velocity(course: f64, elevation: f64, speed: f64) -> [f64; 3] {
-    let (sc, cc) = course.sin_cos();
-    let (sg, cg) = elevation.sin_cos();
-    [speed * cg * cc, speed * cg * sc, -speed * sg]
+/// The pilot's configuration from the driver's: `[planner]`, `[guidance]`, `[mission]`,
+/// the global fallback with its defaults, and the GSTA with the field gains (Sec. 6.2)
+/// when `link.command = "manual_control"` (topside force control); with velocity
+/// setpoints ArduSub closes the loop and the pilot has no controller.
+pub fn pilot_config(cfg: &DriverConfig) -> Result<PilotConfig, NavConfigError> {
+    Ok(PilotConfig {
+        band: band_params(cfg).map_err(NavConfigError::Planner)?,
+        guidance: guidance_params(cfg).map_err(NavConfigError::Guidance)?,
+        fallback: Some(FallbackParams::default()),
+        controller: match cfg.link.command {
+            CommandMode::ManualControl => ControllerConfig::Gsta(GstaParams::field()),
+            CommandMode::Velocity => ControllerConfig::None,
+        },
+        velocity_reference: VelocityReferenceParams::default(),
+        heading_reference: HeadingReferenceParams::default(),
+    })
 }
 
-/// The elastic band + guidance [`Navigator`].
+/// The [`Navigator`] that flies a [`Pilot`].
 pub struct BandNavigator {
-    params: BandParams,
-    guidance: GuidanceParams,
-    band: Option<Band>,
+    pilot: Pilot,
     set: ObstacleSet,
     ids: HashMap<String, (ObstacleId, TrackedObstacle)>,
     synced_revision: Option<u64>,
@@ -104,29 +125,25 @@ pub struct BandNavigator {
 }
 
 impl BandNavigator {
-    /// From explicit parameters.
-    pub fn new(params: BandParams, guidance: GuidanceParams) -> Self {
-        Self {
-            params,
-            guidance,
-            band: None,
+    /// A pilot of `config` with `model` as its controller's nominal model.
+    pub fn new(config: PilotConfig, model: &VehicleModel) -> Result<Self, PilotError> {
+        Ok(Self {
+            pilot: Pilot::new(config, model)?,
             set: ObstacleSet::new(),
             ids: HashMap::new(),
             synced_revision: None,
             seafloor: Seafloor::None,
-        }
+        })
     }
 
-    /// From the config's `[planner]`, `[guidance]` and `[mission]`.
-    pub fn from_config(cfg: &DriverConfig) -> Result<Self, NavConfigError> {
-        let b = band_params(cfg).map_err(NavConfigError::Planner)?;
-        let g = guidance_params(cfg).map_err(NavConfigError::Guidance)?;
-        Ok(Self::new(b, g))
+    /// From the config ([`pilot_config`]) for the vehicle `model`.
+    pub fn from_config(cfg: &DriverConfig, model: &VehicleModel) -> Result<Self, NavConfigError> {
+        Ok(Self::new(pilot_config(cfg)?, model)?)
     }
 
-    /// The band, once a mission is set.
-    pub fn band(&self) -> Option<&Band> {
-        self.band.as_ref()
+    /// The pilot.
+    pub fn pilot(&self) -> &Pilot {
+        &self.pilot
     }
 
     /// The planner's obstacle set (mirrors the driver's table after a step).
@@ -204,73 +221,47 @@ impl BandNavigator {
 }
 
 impl Navigator for BandNavigator {
-    fn set_mission(&mut self, position: Vector3<f64>, waypoints: &[Vector3<f64>]) {
-        self.band = Band::new(self.params.clone(), position, waypoints).ok();
+    fn set_mission(&mut self, position: Vector3<f64>, heading: f64, waypoints: &[Vector3<f64>]) {
+        // An invalid mission leaves the pilot without a band: `step` reports it blocked.
+        let _ = self.pilot.set_mission(position, heading, waypoints);
     }
 
-    fn step(
-        &mut self,
-        position: Vector3<f64>,
-        heading: f64,
-        obstacles: &ObstacleTable,
-    ) -> NavOutput {
+    fn step(&mut self, dt: f64, nav: &NavState, obstacles: &ObstacleTable) -> NavOutput {
         self.sync(obstacles);
-        let Some(band) = self.band.as_mut() else {
-            return NavOutput {
-                status: NavStatus::Blocked("no band (invalid mission or position)".into()),
-                velocity_world: [0.0; 3],
-                heading,
-                speed: 0.0,
-                target_waypoint: None,
-                remaining_waypoints: 0,
-                waypoints_reached: 0,
-                bubbles: 0,
-                min_clearance: None,
-                band: Vec::new(),
-            };
+        let plan = self.pilot.plan(dt, nav, &self.set, &self.seafloor);
+        let status = match plan.status {
+            PilotStatus::Idle => NavStatus::Blocked("no band (invalid mission or position)".into()),
+            PilotStatus::Done => NavStatus::Done,
+            PilotStatus::Band(BandStatus::Ok) => NavStatus::Ok,
+            PilotStatus::Band(BandStatus::Degraded(r)) => NavStatus::Degraded(format!("{r:?}")),
+            PilotStatus::Band(BandStatus::Blocked(r)) => NavStatus::Blocked(format!("{r:?}")),
         };
-        let report = band.update(position, &self.set, &self.seafloor);
-        let remaining = band.remaining_waypoints().len();
-        let status = if band.is_finished() || remaining == 0 {
-            NavStatus::Done
-        } else {
-            match report.status {
-                BandStatus::Ok => NavStatus::Ok,
-                BandStatus::Degraded(r) => NavStatus::Degraded(format!("{r:?}")),
-                BandStatus::Blocked(r) => NavStatus::Blocked(format!("{r:?}")),
-            }
-        };
-        let g = guidance(
-            &self.guidance,
-            band.params(),
-            band.bubbles(),
-            position,
-            heading,
-        );
-        let velocity_world = if status == NavStatus::Done {
-            [0.0; 3]
-        } else {
-            world_velocity(g.course, g.elevation, g.speed)
-        };
+        let remaining = self.pilot.remaining_waypoints();
         NavOutput {
             status,
-            velocity_world,
-            heading: g.heading,
-            speed: g.speed,
-            target_waypoint: band.remaining_waypoints().first().map(|w| [w.x, w.y, w.z]),
-            remaining_waypoints: remaining,
-            waypoints_reached: report.waypoints_reached,
-            bubbles: report.bubbles,
-            min_clearance: report
-                .min_clearance
-                .is_finite()
-                .then_some(report.min_clearance),
-            band: band
-                .bubbles()
-                .iter()
-                .map(|b| [b.center.x, b.center.y, b.center.z, b.radius])
-                .collect(),
+            velocity_world: plan.velocity_setpoint_world.into(),
+            heading: plan.heading,
+            speed: plan.guidance.map_or(0.0, |g| g.speed),
+            target: plan.target,
+            target_waypoint: remaining.first().map(|w| [w.x, w.y, w.z]),
+            remaining_waypoints: remaining.len(),
+            waypoints_reached: plan.waypoints_reached,
+            bubbles: plan.report.map_or(0, |r| r.bubbles),
+            min_clearance: plan
+                .report
+                .map(|r| r.min_clearance)
+                .filter(|c| c.is_finite()),
+            band: self.pilot.band_xyzr(),
         }
+    }
+
+    fn force(&mut self, dt: f64, nav: &NavState, target: &Target) -> Option<[f64; 4]> {
+        let tau = self.pilot.control(dt, nav, target).tau?;
+        Some([tau[0], tau[1], tau[2], tau[3]])
+    }
+
+    fn has_controller(&self) -> bool {
+        self.pilot.config().controller != ControllerConfig::None
     }
 }
 
@@ -314,13 +305,48 @@ mod tests {
         assert_eq!(g.speed_law, GuidanceParams::lab().speed_law);
     }
 
+    fn field_navigator() -> BandNavigator {
+        let config = PilotConfig {
+            band: BandParams::field(),
+            guidance: GuidanceParams::field(),
+            fallback: Some(FallbackParams::default()),
+            controller: ControllerConfig::None,
+            velocity_reference: VelocityReferenceParams::default(),
+            heading_reference: HeadingReferenceParams::default(),
+        };
+        BandNavigator::new(config, &seaband_vehicles::builtin::argus_mini()).unwrap()
+    }
+
+    fn at(p: Vector3<f64>, psi: f64) -> NavState {
+        NavState {
+            eta: nalgebra::Vector4::new(p.x, p.y, p.z, psi),
+            nu: nalgebra::Vector4::zeros(),
+        }
+    }
+
     #[test]
-    fn eq_23_in_the_world_frame() {
-        // Course east, elevation 30° up: U = 0.2 → [0, 0.2 cos 30°, −0.2 sin 30°].
-        let v = world_velocity(std::f64::consts::FRAC_PI_2, 30f64.to_radians(), 0.2);
-        assert!(v[0].abs() < 1e-12);
-        assert!((v[1] - 0.2 * 30f64.to_radians().cos()).abs() < 1e-12);
-        assert!((v[2] + 0.1).abs() < 1e-12);
+    fn manual_control_gets_the_gsta() {
+        let cfg = DriverConfig::parse(CFG, Path::new("t"), Path::new(".")).unwrap();
+        let model = seaband_vehicles::builtin::argus_mini();
+        assert!(
+            !BandNavigator::from_config(&cfg, &model)
+                .unwrap()
+                .has_controller()
+        );
+        let manual = CFG.replace(
+            "address = \"udpout:127.0.0.1:14550\"",
+            "address = \"udpout:127.0.0.1:14550\"\ncommand = \"manual_control\"\nmanual_control_full_scale = [40.0, 40.0, 35.0, 10.0]",
+        );
+        let cfg = DriverConfig::parse(&manual, Path::new("t"), Path::new(".")).unwrap();
+        let mut nav = BandNavigator::from_config(&cfg, &model).unwrap();
+        assert!(nav.has_controller());
+        let p = Vector3::new(8.0, 15.0, 3.0);
+        let tau = nav.force(
+            0.1,
+            &at(p, 0.0),
+            &Target::from_world(&Vector3::new(0.2, 0.0, 0.0), 0.0, 0.0),
+        );
+        assert!(tau.is_some_and(|t| t[0] > 0.0), "{tau:?}");
     }
 
     fn ball(x: f64) -> TrackedObstacle {
@@ -337,7 +363,7 @@ mod tests {
 
     #[test]
     fn obstacle_table_is_mirrored() {
-        let mut nav = BandNavigator::new(BandParams::field(), GuidanceParams::field());
+        let mut nav = field_navigator();
         let mut table = ObstacleTable::default();
         table.apply(crate::feeds::ObstacleUpdate::Upsert("O1".into(), ball(8.0)));
         nav.sync(&table);
@@ -361,14 +387,14 @@ mod tests {
     #[test]
     fn steers_below_o1_towards_w2() {
         // Sec. 6.2.2: from w1 to w2 with O1 between them, at the same depth.
-        let mut nav = BandNavigator::new(BandParams::field(), GuidanceParams::field());
+        let mut nav = field_navigator();
         let mut table = ObstacleTable::default();
         table.apply(crate::feeds::ObstacleUpdate::Upsert("O1".into(), ball(8.0)));
         let p = Vector3::new(8.0, 15.0, 3.0);
-        nav.set_mission(p, &[Vector3::new(8.0, 22.0, 3.0)]);
-        let mut out = nav.step(p, 0.0, &table);
+        nav.set_mission(p, 0.0, &[Vector3::new(8.0, 22.0, 3.0)]);
+        let mut out = nav.step(0.1, &at(p, 0.0), &table);
         for _ in 0..30 {
-            out = nav.step(p, 0.0, &table);
+            out = nav.step(0.1, &at(p, 0.0), &table);
         }
         assert!(
             !matches!(out.status, NavStatus::Blocked(_)),

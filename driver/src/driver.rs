@@ -50,17 +50,10 @@ use crate::navigator::{NavOutput, NavStatus, Navigator};
 use crate::schedule::Deadline;
 use crate::state::VehicleState;
 use crate::streams::{self, StreamRequest, StreamRequester};
+use seaband_gnc::Target;
 
 /// How long before a deadline the loop stops blocking on the socket (s).
 const WAKE_SLACK_S: f64 = 0.005;
-
-/// Turns a desired velocity and heading into a body force (for `MANUAL_CONTROL`).
-pub trait ForceController {
-    /// `τ = [X, Y, Z, N]` (N, N·m, body FRD) tracking `v_d_world` (m/s, NED) and
-    /// heading `psi_d` (rad), given the vehicle state; `dt` (s) since the last call.
-    fn force(&mut self, dt: f64, v_d_world: [f64; 3], psi_d: f64, state: &VehicleState)
-    -> [f64; 4];
-}
 
 /// Errors that stop the driver.
 #[derive(Debug, thiserror::Error)]
@@ -89,7 +82,7 @@ pub enum DriverError {
     #[cfg(feature = "rerun")]
     #[error("{0}")]
     Live(crate::live::LiveError),
-    /// `MANUAL_CONTROL` mode without a force controller.
+    /// `MANUAL_CONTROL` mode with a navigator that has no force controller.
     #[error("link.command = \"manual_control\" needs a force controller")]
     NoForceController,
 }
@@ -185,7 +178,6 @@ pub struct Driver<N: Navigator> {
     /// Obstacles known now.
     pub obstacles: ObstacleTable,
     nav: N,
-    force: Option<Box<dyn ForceController>>,
     /// The vehicle state.
     pub state: VehicleState,
     pub(crate) mission: MissionReceiver,
@@ -238,13 +230,10 @@ pub fn origin_frame(cfg: &DriverConfig) -> Result<Option<LocalFrame>, GeodeticEr
 }
 
 impl<N: Navigator> Driver<N> {
-    /// Opens the sockets and the log; `force` is required with `MANUAL_CONTROL`.
-    pub fn new(
-        cfg: DriverConfig,
-        nav: N,
-        force: Option<Box<dyn ForceController>>,
-    ) -> Result<Self, DriverError> {
-        if cfg.link.command == CommandMode::ManualControl && force.is_none() {
+    /// Opens the sockets and the log; with `MANUAL_CONTROL` the navigator must have a
+    /// force controller ([`Navigator::has_controller`]).
+    pub fn new(cfg: DriverConfig, nav: N) -> Result<Self, DriverError> {
+        if cfg.link.command == CommandMode::ManualControl && !nav.has_controller() {
             return Err(DriverError::NoForceController);
         }
         let vehicle_id = (cfg.link.vehicle_system_id, cfg.link.vehicle_component_id);
@@ -345,7 +334,6 @@ impl<N: Navigator> Driver<N> {
             obstacle_feed,
             obstacles: ObstacleTable::default(),
             nav,
-            force,
             state: VehicleState::default(),
             mission_uploader: (0, 0),
             end_target: None,
@@ -564,7 +552,8 @@ impl<N: Navigator> Driver<N> {
                 };
                 match target {
                     Some(t) => {
-                        self.nav.set_mission(self.state.position, &[t]);
+                        self.nav
+                            .set_mission(self.state.position, self.state.heading, &[t]);
                         self.end_target = Some(t);
                         self.report.mission = MissionState::EndLeg;
                         self.event(format!(
@@ -604,7 +593,8 @@ impl<N: Navigator> Driver<N> {
         let fix_s = self.state.fix_s();
         let fresh = fix_s.is_some_and(|t| now - t <= self.cfg.failsafe.state_timeout_s);
         if self.mission_pending && fresh {
-            self.nav.set_mission(self.state.position, &self.waypoints);
+            self.nav
+                .set_mission(self.state.position, self.state.heading, &self.waypoints);
             self.mission_pending = false;
             self.report.waypoints_reached = 0;
             self.report.mission = MissionState::Flying;
@@ -622,11 +612,10 @@ impl<N: Navigator> Driver<N> {
             };
         let mut planner_ms = None;
         let mut nav = None;
+        let dt = self.control_dt(now);
         if fresh && flying && engaged {
             let t0 = Instant::now();
-            let out = self
-                .nav
-                .step(self.state.position, self.state.heading, &self.obstacles);
+            let out = self.nav.step(dt, &self.state.nav_state(), &self.obstacles);
             let dt = t0.elapsed().as_secs_f64();
             self.stats.record(dt);
             planner_ms = Some(dt * 1e3);
@@ -639,7 +628,6 @@ impl<N: Navigator> Driver<N> {
             nav = Some(out);
         }
         self.advance_mission(nav.as_ref());
-        let dt = self.control_dt(now);
         let blocked = nav
             .as_ref()
             .is_some_and(|n| matches!(n.status, NavStatus::Blocked(_)));
@@ -707,9 +695,16 @@ impl<N: Navigator> Driver<N> {
         fresh: bool,
         dt: f64,
     ) -> [f64; 4] {
-        let (v_d, psi_d) = match (action, nav) {
-            (Action::Track, Some(n)) => (n.velocity_world, n.heading),
-            _ => ([0.0; 3], self.state.heading),
+        let (v_d, psi_d, setpoint) = match (action, nav) {
+            (Action::Track, Some(n)) => (n.velocity_world, n.heading, n.target),
+            _ => (
+                [0.0; 3],
+                self.state.heading,
+                Target {
+                    velocity_body: Vector3::zeros(),
+                    heading: Some(self.state.heading),
+                },
+            ),
         };
         let mut command = [v_d[0], v_d[1], v_d[2], psi_d];
         if matches!(action, Action::Silent | Action::Standby) {
@@ -723,9 +718,11 @@ impl<N: Navigator> Driver<N> {
             CommandMode::ManualControl => {
                 let scale = self.cfg.link.manual_control_full_scale.unwrap_or([1.0; 4]);
                 // Without a fresh state the force loop cannot be closed: neutral sticks.
-                let tau = match (fresh, self.force.as_mut()) {
-                    (true, Some(f)) => f.force(dt, v_d, psi_d, &self.state),
-                    _ => [0.0; 4],
+                let tau = if fresh {
+                    let nav = self.state.nav_state();
+                    self.nav.force(dt, &nav, &setpoint).unwrap_or([0.0; 4])
+                } else {
+                    [0.0; 4]
                 };
                 command = tau;
                 messages::manual_control(target.0, tau, scale)

@@ -17,7 +17,9 @@
 //! * [`mission`] — the MAVLink mission upload (`MISSION_ITEM_INT`, local and
 //!   global frames; [`geodetic`] for WGS-84 → local NED);
 //! * [`failsafe`] — the failsafe table, one pure decision per cycle;
-//! * [`navigator`] — the planning step behind a trait; [`band_nav`] the elastic band;
+//! * [`navigator`] — the planning and force steps behind a trait; [`band_nav`] the real
+//!   one, a thin wrapper around [`seaband_gnc::Pilot`] (the pilot the simulator flies:
+//!   band + global fallback, guidance, reference models, the GSTA for `MANUAL_CONTROL`);
 //! * [`messages`] — the setpoints and commands sent to ArduSub;
 //! * [`driver`] — the loop, on the deadlines of [`schedule`]; [`inbound`] what
 //!   it does with each message.
@@ -39,7 +41,6 @@ pub mod driver;
 pub mod engage;
 pub mod failsafe;
 pub mod feeds;
-pub mod force;
 pub mod geodetic;
 pub mod inbound;
 #[cfg(feature = "rerun")]
@@ -52,7 +53,7 @@ pub mod state;
 pub mod streams;
 pub mod world_obstacles;
 
-use config::{CommandMode, DriverConfig};
+use config::DriverConfig;
 use driver::{Driver, DriverError, Outcome, Report};
 use engage::{Phase, VehicleStatus};
 use seaband_link::endpoint::LinkCounters;
@@ -97,8 +98,8 @@ pub struct RunSummary {
 /// the world file, the signing key, the geodetic origin) without opening
 /// sockets; returns the number of virtual obstacles.
 pub fn check_config(cfg: &DriverConfig) -> Result<usize, RunError> {
-    seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
-    band_nav::BandNavigator::from_config(cfg)?;
+    let model = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
+    band_nav::BandNavigator::from_config(cfg, &model)?;
     driver::signing_config(cfg).map_err(DriverError::Key)?;
     driver::origin_frame(cfg).map_err(DriverError::Origin)?;
     Ok(match &cfg.obstacles.world {
@@ -107,23 +108,19 @@ pub fn check_config(cfg: &DriverConfig) -> Result<usize, RunError> {
     })
 }
 
-/// Builds the real navigator (and force controller) from `cfg` and runs the driver
+/// Builds the real navigator (the pilot, with its force controller for `MANUAL_CONTROL`) from `cfg` and runs the driver
 /// until the mission is complete or `stop` says so.
 pub fn run_from_config(
     cfg: DriverConfig,
     stop: impl FnMut(&Driver<band_nav::BandNavigator>) -> bool,
 ) -> Result<RunSummary, RunError> {
     let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
-    let nav = band_nav::BandNavigator::from_config(&cfg)?;
-    let force: Option<Box<dyn driver::ForceController>> = match cfg.link.command {
-        CommandMode::ManualControl => Some(Box::new(force::GstaForce::new(&vehicle))),
-        CommandMode::Velocity => None,
-    };
+    let nav = band_nav::BandNavigator::from_config(&cfg, &vehicle)?;
     let virtual_obstacles = match &cfg.obstacles.world {
         Some(w) => world_obstacles::load(&cfg.resolve(w))?,
         None => Vec::new(),
     };
-    let mut d = Driver::new(cfg, nav, force)?;
+    let mut d = Driver::new(cfg, nav)?;
     for (id, o) in virtual_obstacles {
         d.add_virtual_obstacle(id, o);
     }

@@ -1,10 +1,12 @@
 //! The planning step behind a small trait, so the I/O, failsafes and loop are
 //! testable without the planner, and the planner without I/O.
 //!
-//! [`crate::band_nav::BandNavigator`] is the real one (the elastic band of
-//! Sec. 3 and the guidance law of Sec. 4.1).
+//! [`crate::band_nav::BandNavigator`] is the real one: the simulator's pilot
+//! ([`seaband_gnc::Pilot`]: the elastic band of Sec. 3 with its fallback, the
+//! guidance law of Sec. 4.1, the reference models and the GSTA).
 
 use nalgebra::Vector3;
+use seaband_gnc::{NavState, Target};
 
 use crate::feeds::ObstacleTable;
 
@@ -33,6 +35,10 @@ pub struct NavOutput {
     pub heading: f64,
     /// Desired speed U_d (m/s), Eq. (26) or (32).
     pub speed: f64,
+    /// The same setpoint for the reference models ([`Navigator::force`]): the body velocity
+    /// of Eq. (23) and the heading, `None` while the heading is held.
+    #[serde(skip)]
+    pub target: Target,
     /// The waypoint currently steered for (m, world NED).
     pub target_waypoint: Option<[f64; 3]>,
     /// Waypoints not yet reached.
@@ -50,14 +56,17 @@ pub struct NavOutput {
 
 /// A planner + guidance law.
 pub trait Navigator {
-    /// Replaces the mission, starting from the vehicle at `position`.
-    fn set_mission(&mut self, position: Vector3<f64>, waypoints: &[Vector3<f64>]);
+    /// Replaces the mission, starting from the vehicle at `position` with `heading` (rad).
+    fn set_mission(&mut self, position: Vector3<f64>, heading: f64, waypoints: &[Vector3<f64>]);
 
-    /// One step: band update with the current obstacles, then guidance.
-    fn step(
-        &mut self,
-        position: Vector3<f64>,
-        heading: f64,
-        obstacles: &ObstacleTable,
-    ) -> NavOutput;
+    /// One planning step `dt` (s) after the previous one: band update with the current
+    /// obstacles, the global fallback, then guidance.
+    fn step(&mut self, dt: f64, nav: &NavState, obstacles: &ObstacleTable) -> NavOutput;
+
+    /// `τ = [X, Y, Z, N]` (N, N·m, body FRD) for `MANUAL_CONTROL`: the reference models one
+    /// step of `dt` (s) towards `target`, then the controller on `nav`; `None` without one.
+    fn force(&mut self, dt: f64, nav: &NavState, target: &Target) -> Option<[f64; 4]>;
+
+    /// The navigator has a force controller (required with `MANUAL_CONTROL`).
+    fn has_controller(&self) -> bool;
 }

@@ -7,7 +7,7 @@
 //! or the external positioning feed ([`crate::feeds::PositionFix`]). Every
 //! value is checked finite before it is stored.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3, Vector4};
 
 /// `MAV_FRAME_LOCAL_NED`.
 const FRAME_LOCAL_NED: u8 = 1;
@@ -39,6 +39,23 @@ impl VehicleState {
     /// When the fix (both position and heading) was last complete: the older of the two.
     pub fn fix_s(&self) -> Option<f64> {
         Some(self.position_s?.min(self.heading_s?))
+    }
+
+    /// The navigation state the pilot steers from: `η = [position, ψ]`, `ν` = the world
+    /// velocity in the body frame (`R_z(ψ)ᵀ v`, zero if the source gives none) and the yaw
+    /// rate (zero if unknown).
+    pub fn nav_state(&self) -> seaband_gnc::NavState {
+        let v = self.velocity_world.unwrap_or_else(Vector3::zeros);
+        let v_body = seaband_gnc::world_to_body(self.heading, &v);
+        seaband_gnc::NavState {
+            eta: Vector4::new(
+                self.position.x,
+                self.position.y,
+                self.position.z,
+                self.heading,
+            ),
+            nu: Vector4::new(v_body.x, v_body.y, v_body.z, self.yaw_rate.unwrap_or(0.0)),
+        }
     }
 
     /// `LOCAL_POSITION_NED`. Returns `false` (ignored) if a value is not finite.

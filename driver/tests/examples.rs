@@ -5,6 +5,7 @@ use std::path::Path;
 
 use seaband_driver::band_nav::BandNavigator;
 use seaband_driver::config::{CommandMode, DriverConfig};
+use seaband_driver::navigator::Navigator;
 
 #[test]
 fn every_example_config_is_valid() {
@@ -18,13 +19,15 @@ fn every_example_config_is_valid() {
         let cfg = DriverConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        BandNavigator::from_config(&cfg).unwrap();
+        let nav = BandNavigator::from_config(&cfg, &vehicle)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         if let Some(w) = &cfg.obstacles.world {
             let obstacles = seaband_driver::world_obstacles::load(&cfg.resolve(w)).unwrap();
             assert!(!obstacles.is_empty(), "{}", path.display());
         }
         if cfg.link.command == CommandMode::ManualControl {
             assert!(!vehicle.thrusters.is_empty());
+            assert!(nav.has_controller(), "{}", path.display());
         }
         n += 1;
     }
