@@ -6,11 +6,12 @@
 //! while the next bubble is nearly straight above or below) and the ν̇ the
 //! controller sees are the pilot's.
 //!
-//! The driver's obstacle table (virtual obstacles + the feed) is mirrored into
-//! the planner's [`ObstacleSet`] incrementally: new ids are inserted, moved
-//! balls and cuboids are moved with `set_translation_yaw` (an incremental BVH
-//! update), reshaped obstacles and moved capsules are re-inserted, and vanished
-//! ids are removed. Nothing is rebuilt when the table has not changed.
+//! The driver's obstacle table (virtual obstacles + the feed; expired by the
+//! table) is mirrored into the planner's [`ObstacleSet`] by the pilot crate's
+//! [`ObstacleMirror`] under stable ids: new names are inserted, moved balls and
+//! cuboids are moved in place, reshaped obstacles and moved capsules are
+//! re-inserted, and vanished names are removed. Nothing is touched when the
+//! table's revision has not changed.
 //!
 //! The world-frame velocity sent to ArduSub is Eq. (23) before the rotation
 //! into the body: `v_d,world = R_z(χ_d) R_y(Γ_d) [U_d, 0, 0]ᵀ
@@ -18,17 +19,14 @@
 //! Γ_d from Eq. (25) and U_d from Eq. (26); the heading reference is ψ_d = χ_d
 //! ([`seaband_gnc::course_velocity_world`]).
 
-use std::collections::HashMap;
-
 use nalgebra::Vector3;
 use seaband_autopilot::{GstaParams, HeadingReferenceParams, VelocityReferenceParams};
 use seaband_gnc::{
-    ControllerConfig, NavState, Pilot, PilotConfig, PilotError, PilotStatus, Target,
+    ControllerConfig, NavState, ObstacleMirror, Pilot, PilotConfig, PilotError, PilotStatus,
+    Target, Track, TrackedShape,
 };
 use seaband_planner::global::FallbackParams;
-use seaband_planner::{
-    BandParams, BandStatus, GuidanceParams, Obstacle, ObstacleId, ObstacleSet, Seafloor, SpeedLaw,
-};
+use seaband_planner::{BandParams, BandStatus, GuidanceParams, ObstacleSet, Seafloor, SpeedLaw};
 use seaband_vehicles::VehicleModel;
 
 use crate::config::{CommandMode, DriverConfig, Preset};
@@ -118,8 +116,7 @@ pub fn pilot_config(cfg: &DriverConfig) -> Result<PilotConfig, NavConfigError> {
 /// The [`Navigator`] that flies a [`Pilot`].
 pub struct BandNavigator {
     pilot: Pilot,
-    set: ObstacleSet,
-    ids: HashMap<String, (ObstacleId, TrackedObstacle)>,
+    mirror: ObstacleMirror<String>,
     synced_revision: Option<u64>,
     seafloor: Seafloor,
 }
@@ -129,8 +126,7 @@ impl BandNavigator {
     pub fn new(config: PilotConfig, model: &VehicleModel) -> Result<Self, PilotError> {
         Ok(Self {
             pilot: Pilot::new(config, model)?,
-            set: ObstacleSet::new(),
-            ids: HashMap::new(),
+            mirror: ObstacleMirror::new(),
             synced_revision: None,
             seafloor: Seafloor::None,
         })
@@ -148,26 +144,20 @@ impl BandNavigator {
 
     /// The planner's obstacle set (mirrors the driver's table after a step).
     pub fn obstacle_set(&self) -> &ObstacleSet {
-        &self.set
+        self.mirror.set()
     }
 
-    fn build(o: &TrackedObstacle) -> Obstacle {
-        let p = o.position;
-        let ob = match o.shape {
-            ShapeMsg::Ball { radius } => Obstacle::ball(p, radius),
-            ShapeMsg::Cuboid { half_extents } => {
-                Obstacle::cuboid(p, Vector3::from(half_extents), o.yaw)
-            }
-            ShapeMsg::Capsule { radius, a, b } => {
-                let rot = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), o.yaw);
-                Obstacle::capsule(
-                    p + rot * Vector3::from(a),
-                    p + rot * Vector3::from(b),
-                    radius,
-                )
-            }
-        };
-        ob.with_velocity(o.velocity)
+    fn track(o: &TrackedObstacle) -> Track {
+        Track {
+            shape: match o.shape {
+                ShapeMsg::Ball { radius } => TrackedShape::Ball { radius },
+                ShapeMsg::Cuboid { half_extents } => TrackedShape::Cuboid { half_extents },
+                ShapeMsg::Capsule { radius, a, b } => TrackedShape::Capsule { radius, a, b },
+            },
+            position: o.position,
+            yaw: o.yaw,
+            velocity: o.velocity,
+        }
     }
 
     fn sync(&mut self, table: &ObstacleTable) {
@@ -175,48 +165,12 @@ impl BandNavigator {
             return;
         }
         self.synced_revision = Some(table.revision);
-        let gone: Vec<String> = self
-            .ids
-            .keys()
-            .filter(|k| !table.obstacles.contains_key(*k))
-            .cloned()
+        let tracks: Vec<(String, Track)> = table
+            .obstacles
+            .iter()
+            .map(|(name, o)| (name.clone(), Self::track(o)))
             .collect();
-        for k in gone {
-            if let Some((id, _)) = self.ids.remove(&k) {
-                self.set.remove(id);
-            }
-        }
-        for (name, o) in &table.obstacles {
-            match self.ids.get_mut(name) {
-                Some((id, known)) => {
-                    let same_pose = known.position == o.position
-                        && known.yaw == o.yaw
-                        && known.velocity == o.velocity;
-                    if known.shape == o.shape && same_pose {
-                        continue;
-                    }
-                    let movable =
-                        matches!(o.shape, ShapeMsg::Ball { .. } | ShapeMsg::Cuboid { .. });
-                    if known.shape == o.shape
-                        && movable
-                        && self
-                            .set
-                            .set_translation_yaw(*id, o.position, o.yaw, o.velocity)
-                            .is_ok()
-                    {
-                        *known = *o;
-                        continue;
-                    }
-                    self.set.remove(*id);
-                    *id = self.set.insert(Self::build(o));
-                    *known = *o;
-                }
-                None => {
-                    let id = self.set.insert(Self::build(o));
-                    self.ids.insert(name.clone(), (id, *o));
-                }
-            }
-        }
+        self.mirror.sync(tracks.iter().map(|(k, t)| (k, t)));
     }
 }
 
@@ -228,7 +182,7 @@ impl Navigator for BandNavigator {
 
     fn step(&mut self, dt: f64, nav: &NavState, obstacles: &ObstacleTable) -> NavOutput {
         self.sync(obstacles);
-        let plan = self.pilot.plan(dt, nav, &self.set, &self.seafloor);
+        let plan = self.pilot.plan(dt, nav, self.mirror.set(), &self.seafloor);
         let status = match plan.status {
             PilotStatus::Idle => NavStatus::Blocked("no band (invalid mission or position)".into()),
             PilotStatus::Done => NavStatus::Done,

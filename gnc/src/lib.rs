@@ -16,6 +16,8 @@
 //! * The rules the simulator and the driver used to decide separately are decided in
 //!   [`Pilot`], once: the heading hold ([`HEADING_HOLD_HORIZONTAL_M`]), where ν̇ comes from
 //!   (the vehicle's own velocity estimates), what a controller fault gives (zero force).
+//! * [`ObstacleMirror`]: tracked obstacles kept as the planner's `ObstacleSet` under stable
+//!   ids, incrementally (the driver's obstacle table goes through it).
 //! * [`frames`]: world ↔ body rotations and Eq. (23) in the world frame.
 //!
 //! ```
@@ -52,9 +54,11 @@
 extern crate alloc;
 
 pub mod frames;
+pub mod mirror;
 mod pilot;
 
 pub use frames::{body_to_world, course_velocity_world, world_to_body};
+pub use mirror::{ObstacleMirror, Track, TrackedShape};
 pub use pilot::{
     Control, ControllerConfig, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot, PilotConfig, PilotError,
     PilotOutput, PilotStatus, Plan, Target,
