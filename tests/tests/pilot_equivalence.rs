@@ -74,13 +74,19 @@ fn the_driver_plans_what_the_simulator_plans_along_6_2_2() {
         let out = driver.step(dt, &nav, &table);
         reached_sim += plan.waypoints_reached;
         reached_driver += out.waypoints_reached;
-        let status_agrees = match (&plan.status, &out.status) {
+        let status_agrees = matches!(
+            (&plan.status, &out.status),
             (PilotStatus::Band(BandStatus::Ok), NavStatus::Ok)
-            | (PilotStatus::Band(BandStatus::Degraded(_)), NavStatus::Degraded(_))
-            | (PilotStatus::Band(BandStatus::Blocked(_)), NavStatus::Blocked(_))
-            | (PilotStatus::Done, NavStatus::Done) => true,
-            _ => false,
-        };
+                | (
+                    PilotStatus::Band(BandStatus::Degraded(_)),
+                    NavStatus::Degraded(_)
+                )
+                | (
+                    PilotStatus::Band(BandStatus::Blocked(_)),
+                    NavStatus::Blocked(_)
+                )
+                | (PilotStatus::Done, NavStatus::Done)
+        );
         assert!(
             status_agrees,
             "step {k}: {:?} vs {:?}",
