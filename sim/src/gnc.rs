@@ -8,9 +8,13 @@
 //!     hydrodynamics (Eq. 1) → Rapier step → contacts → metrics (on the truth)
 //! every GNC step (10 Hz field, 30 Hz simulation):
 //!     sensors → EKF (each sample fused at the time it was taken) or truth →
-//!     band update (Sec. 3, Algorithm 1; waypoints popped on the estimate) →
-//!     guidance (Eq. 23–26 / 32) → reference models → GSTA or PI/SMC → allocation
+//!     seaband_gnc::Pilot: band update (Sec. 3, Algorithm 1; waypoints popped on
+//!     the estimate) → global fallback → guidance (Eq. 23–26 / 32) → reference
+//!     models → GSTA or PI/SMC → thrusters
 //! ```
+//!
+//! The pilot is the driver's too ([`pilot_config`] builds it from the world); this
+//! loop adds the physics, the sensors, the metrics and the recording around it.
 //!
 //! The vehicle follows the band whatever its status, as in the paper: a
 //! `blocked` band (its polyline crosses an obstacle somewhere, often on a later
@@ -18,8 +22,9 @@
 //! hardware driver, which must be conservative, holds instead.)
 //!
 //! With an [`ExternalCommand`] (software-in-the-loop) the planner, guidance and
-//! estimator are replaced by whatever the external program sends; the low-level
-//! controller still tracks velocity setpoints, as ArduSub's GUIDED mode would.
+//! estimator are replaced by whatever the external program sends; the pilot's
+//! reference models and controller still track velocity setpoints
+//! ([`Pilot::control`]), as ArduSub's GUIDED mode would.
 //!
 //! The loop is a pure function of the built world (seeded randomness only):
 //! the same world and seed give bit-identical trajectories and metrics.
