@@ -279,6 +279,22 @@ mod tests {
     }
 
     #[test]
+    fn the_heading_is_held_on_a_near_vertical_leg() {
+        // A dive with 1 cm of horizontal offset: the course atan2(0, 0.01) = 0 means nothing;
+        // the pilot keeps the heading (0.7 rad), as the simulator always did. (The driver
+        // used to send ψ_d = 0.)
+        let mut nav = field_navigator();
+        let p = Vector3::new(8.0, 15.0, 3.0);
+        nav.set_mission(p, 0.7, &[Vector3::new(8.01, 15.0, 12.0)]);
+        let table = ObstacleTable::default();
+        for _ in 0..10 {
+            let out = nav.step(0.1, &at(p, 0.7), &table);
+            assert_eq!(out.heading, 0.7, "{out:?}");
+            assert!(out.velocity_world[2] > 0.0);
+        }
+    }
+
+    #[test]
     fn manual_control_gets_the_gsta() {
         let cfg = DriverConfig::parse(CFG, Path::new("t"), Path::new(".")).unwrap();
         let model = seaband_vehicles::builtin::argus_mini();
