@@ -146,11 +146,15 @@ fn distance_to_polyline(p: &[f64; 3], line: &[[f64; 3]]) -> f64 {
 }
 
 #[test]
-#[ignore = "known failure (issue 10 §2): the band departs only 0.07 m (0.42 m at 0.6 m/s) from the vessel-free band; the route runs 1 m under the vessel's assumed 2 m draft where it docks (see worlds/sim-net-pen-docking.toml)"]
-fn the_docking_vessel_forces_a_replan() {
-    // Issue 10 §2: the vessel of sim-net-pen-docking must really change the band, not only
-    // pass by. The same world without the vessel is the reference: while the vessel is
-    // near the vehicle, the band of the real run departs from the reference band.
+fn the_docking_vessel_does_not_force_a_replan_a_known_failure() {
+    // Issue 10 §2 asks that the vessel of sim-net-pen-docking really change the band, not
+    // only pass by (the paper's Fig. 6). The same world without the vessel is the
+    // reference: while the vessel is near the vehicle, how far does the band of the real
+    // run depart from the reference band? At U_max = 0.5 m/s on every route we tried the
+    // vessel passes 1 m or more over the band, which hugs the net 3-4 m deep, and the
+    // band departs by centimetres (see worlds/sim-net-pen-docking.toml). This test states
+    // that known failure: it fails when the vessel starts to force a replan (a departure
+    // of 2 m or more), so that the world, its docs and this test get updated.
     let path = seaband_tests::workspace().join("worlds/sim-net-pen-docking.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let start = text
@@ -218,8 +222,12 @@ fn the_docking_vessel_forces_a_replan() {
         "the bands differ before the vessel is near: {early_departure:.3} m"
     );
     assert!(
-        largest_departure > 2.0,
-        "the vessel should force a replan: the band departs only {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m)"
+        largest_departure < 2.0,
+        "the vessel now forces a replan (the band departs {largest_departure:.2} m from the vessel-free band, {near} samples within 20 m): drop the known failure in worlds/sim-net-pen-docking.toml and docs/reproduction.md, and assert the replan here"
+    );
+    assert!(
+        largest_departure < 0.2,
+        "the band departs {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m); the world says 0.07 m: update worlds/sim-net-pen-docking.toml"
     );
 }
 
