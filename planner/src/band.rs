@@ -329,8 +329,9 @@ impl Band {
     /// segments, subdivided so that bubbles of radius `r_max` overlap by `d_ol`, with at most
     /// `max_bubbles` bubbles in all (if the legs need more, each gets its share and the first
     /// update reports the band degraded). Radii and shape are computed by the first
-    /// [`Band::update`]. Errors: invalid parameters, a non-finite position, or more waypoints
-    /// than `max_bubbles − 1`.
+    /// [`Band::update`]. The band holds the first `waypoint_horizon` waypoints; the others
+    /// join its end as waypoints are popped. Errors: invalid parameters, a non-finite
+    /// position, or a horizon of more waypoints than `max_bubbles − 1`.
     pub fn new(params: BandParams, vehicle: Vec3, waypoints: &[Vec3]) -> Result<Band, BandError> {
         params.validate()?;
         let mut band = Band {
@@ -369,6 +370,10 @@ impl Band {
             });
         }
         let p = &self.params;
+        // The band holds the first `waypoint_horizon` waypoints; the rest wait in
+        // `self.waypoints` and join the band's end as waypoints are popped (`refill`).
+        let all = waypoints;
+        let waypoints = &all[..all.len().min(p.waypoint_horizon)];
         if waypoints.len() + 1 > p.max_bubbles {
             return Err(BandError::TooManyWaypoints {
                 waypoints: waypoints.len(),
@@ -424,7 +429,7 @@ impl Band {
             last = *w;
         }
         self.waypoints.clear();
-        self.waypoints.extend_from_slice(waypoints);
+        self.waypoints.extend_from_slice(all);
         self.forces.clear();
         self.forces
             .resize(self.bubbles.len(), BubbleForces::default());
@@ -457,7 +462,8 @@ impl Band {
         &self.bubbles
     }
 
-    /// Waypoints not reached yet, in order.
+    /// Waypoints not reached yet, in order: the whole rest of the mission, of which the band
+    /// holds the first `waypoint_horizon` (bubbles with `is_waypoint`).
     pub fn remaining_waypoints(&self) -> &[Vec3] {
         &self.waypoints
     }
@@ -625,6 +631,7 @@ impl Band {
                     self.waypoints.remove(0);
                 }
                 reached += 1;
+                self.refill(p);
                 continue;
             }
             // Lines 7–8: drop leading bubbles the vehicle is inside of, as long as the vehicle
@@ -651,6 +658,57 @@ impl Band {
             },
         );
         reached
+    }
+
+    /// Brings the band back to `waypoint_horizon` waypoints after a pop: each waiting
+    /// waypoint joins the band's end as a straight leg from its last bubble (from
+    /// `vehicle` if the band is empty), subdivided as in [`Band::set_waypoints`] within
+    /// what is left of `max_bubbles`. The new bubbles get their radius and shape from the
+    /// update that follows.
+    fn refill(&mut self, vehicle: Vec3) {
+        let held = self.bubbles.iter().filter(|b| b.is_waypoint).count();
+        let wanted = self.waypoints.len().min(self.params.waypoint_horizon);
+        let spacing = 2.0 * self.params.r_max - self.params.d_ol;
+        let r_max = self.params.r_max;
+        for k in held..wanted {
+            if self.bubbles.len() >= self.params.max_bubbles {
+                break;
+            }
+            let w = self.waypoints[k];
+            let last = self.bubbles.last().map_or(vehicle, |b| b.center);
+            let room = self.params.max_bubbles - self.bubbles.len() - 1;
+            let legs = libm::ceil((w - last).norm() / spacing) - 1.0;
+            let interior = if legs.is_finite() && legs > 0.0 {
+                (legs as usize).min(room)
+            } else {
+                0
+            };
+            let n = interior + 1;
+            for j in 1..n {
+                let at = self.bubbles.len();
+                self.insert_bubble(
+                    at,
+                    Bubble {
+                        center: last + (w - last) * (j as f64 / n as f64),
+                        radius: r_max,
+                        is_waypoint: false,
+                    },
+                );
+            }
+            let at = self.bubbles.len();
+            self.insert_bubble(
+                at,
+                Bubble {
+                    center: w,
+                    radius: r_max,
+                    is_waypoint: true,
+                },
+            );
+            // Gap memory is keyed by waypoints counted from the band's end (`gap_key`),
+            // which a new waypoint at the end shifts.
+            self.tried.clear();
+            self.unjoinable.clear();
+        }
     }
 
     fn remove_bubble(&mut self, i: usize) {

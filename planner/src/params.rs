@@ -175,6 +175,13 @@ pub struct BandParams {
     /// Upper bound on the number of bubbles; insertions stop there (status degraded). ≥ 2.
     /// Default: 1000.
     pub max_bubbles: usize,
+    /// Waypoints the band holds at once (≥ 1). A longer mission waits in the band's queue
+    /// ([`crate::Band::remaining_waypoints`] lists all of it) and each waypoint joins the
+    /// band's end, as a straight leg, when one ahead of it is popped. The paper's band
+    /// (Algorithm 1 line 3) spans every waypoint; a horizon keeps a survey of thousands of
+    /// waypoints within `max_bubbles` and the update's cost bounded, and changes nothing
+    /// for a mission of at most this many waypoints. Default: 32.
+    pub waypoint_horizon: usize,
     /// Force magnitude `ε` regarded as negligible \[force\]. Obstacles farther than the range
     /// where their force falls below `ε` are skipped (see [`BandParams::influence_range`]).
     /// > 0. Default: 1e-3.
@@ -214,6 +221,7 @@ impl BandParams {
             max_iterations: 100,
             max_insertion_rounds: 8,
             max_bubbles: 1000,
+            waypoint_horizon: 32,
             force_epsilon: 1e-3,
         }
     }
@@ -386,6 +394,11 @@ impl BandParams {
         }
         if self.max_bubbles < 2 {
             return Err(ParamsError::Inconsistent("max_bubbles must be at least 2"));
+        }
+        if self.waypoint_horizon < 1 {
+            return Err(ParamsError::Inconsistent(
+                "waypoint_horizon must be at least 1",
+            ));
         }
         Ok(())
     }
