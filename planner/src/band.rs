@@ -42,6 +42,27 @@
 //! Obstacles farther than [`BandParams::influence_range`] from a bubble are skipped: the BVH is
 //! queried with that range.
 //!
+//! # Moving obstacles ([`ObstacleMotion::Predict`], issue 12)
+//! The paper's band ([`ObstacleMotion::Static`], the default) sees every obstacle where it is
+//! now. The velocity-aware band gives each bubble an arrival-time window `[t₀, t₁]` from the
+//! band's arc length and the speed the guidance law will command (Eq. 26 or 32; see
+//! [`Prediction`]), frozen with the springs for one relaxation pass. In Eqs. (11)–(13) and
+//! (19) the distance from a bubble to a solid is then its exact distance to the volume the
+//! obstacle sweeps over that window at its velocity, grown by the velocity uncertainty
+//! ([`Obstacle::query_swept`](crate::Obstacle::query_swept)); the BVH search box grows by the
+//! fastest obstacle's reach over the window. Obstacles with zero velocity and uncertainty get
+//! the static query, so a static world gives bit-identical bands in both modes.
+//!
+//! The report is in space-time too: [`UpdateReport::min_clearance`] is the least distance of
+//! every band segment to the volume each obstacle sweeps over the segment's window (a lower
+//! bound of what a vehicle running along it then would see), so `Blocked(Collision)` means
+//! the band runs into an obstacle *when the vehicle gets there*, and a waypoint is "in an
+//! obstacle" when one sweeps over it at its arrival time. Only the vehicle's own bubble is
+//! judged where the obstacles are now (`VehicleInObstacle`). A bubble left closer than
+//! `d_safe` to a moving obstacle's swept volume after the relaxation is reported as
+//! [`DegradedReason::PredictedConflict`]. The global fallback and the reseed place bubbles on
+//! the present geometry; the next update predicts again.
+//!
 //! # Insertions the relaxation undoes
 //! Algorithm 1 assumes that after an Eq. (22) insertion the new equilibrium ("go back to
 //! 10") is connected. Next to a waypoint it need not be: the waypoint is held fixed, and if
@@ -100,7 +121,9 @@ use crate::forces::{
 };
 use crate::numerics::{is_finite_vec, to_glam};
 use crate::obstacle::{NetSide, ObstacleId, ObstacleKind, ObstacleSet};
-use crate::params::{BandParams, Deformation, Discretization, ParamsError, StepRule};
+use crate::params::{
+    BandParams, Deformation, Discretization, ObstacleMotion, ParamsError, Prediction, StepRule,
+};
 use crate::seafloor::Seafloor;
 
 mod reseed;
@@ -158,6 +181,11 @@ pub enum DegradedReason {
     DegenerateGeometry,
     /// An obstacle returned a non-finite distance at some bubble and was ignored there.
     InvalidObstacle,
+    /// [`ObstacleMotion::Predict`] only: after the relaxation, some bubble is closer than
+    /// `d_safe` to the swept volume of a *moving* obstacle over the bubble's arrival-time
+    /// window (a predicted d_safe violation the band could not resolve). The band is clear of
+    /// every obstacle where it is now (else the status would be blocked).
+    PredictedConflict,
 }
 
 /// Why an update is blocked (the band is not collision-free).
@@ -213,7 +241,9 @@ pub struct UpdateReport {
     /// segment–shape distances to obstacles, and the vertical clearance `z_max(x, y) − z`
     /// (as in Eq. 19) minimised exactly along every segment. Negative when a bubble centre is
     /// inside a solid or the polyline goes below the seafloor. `f64::INFINITY` when nothing is
-    /// within [`BandParams::influence_range`] of the band and there is no seafloor.
+    /// within [`BandParams::influence_range`] of the band and there is no seafloor. Under
+    /// [`ObstacleMotion::Predict`] the segments are judged against the obstacles' swept
+    /// volumes over their arrival-time windows (module docs, "Moving obstacles").
     pub min_clearance: f64,
     /// Waypoints popped in this update.
     pub waypoints_reached: usize,
@@ -265,6 +295,9 @@ pub struct Band {
     stale: bool,
     cprime: Vec<f64>,
     dprime: Vec<Vec3>,
+    /// Arrival-time windows `[t₀, t₁]` \[s\] per bubble under [`ObstacleMotion::Predict`],
+    /// frozen with the springs; empty after a change of topology (see [`Band::window`]).
+    windows: Vec<(f64, f64)>,
     /// Gaps next to a waypoint joined by an Eq. (22) insertion in this update or the last,
     /// with their length before the insertion (module docs, "Insertions the relaxation
     /// undoes").
@@ -307,6 +340,7 @@ struct Flags {
     degenerate: bool,
     invalid_obstacle: bool,
     bubble_limit: bool,
+    predicted_conflict: bool,
 }
 
 struct Eval {
@@ -322,6 +356,38 @@ struct Ctx<'a> {
     obstacles: &'a ObstacleSet,
     seafloor: &'a Seafloor,
     vehicle: Vec3,
+    /// The arrival-time model under [`ObstacleMotion::Predict`]; `None` for the paper's band.
+    predict: Option<Prediction>,
+    /// Under `predict`: the largest `‖v‖ + σ` of the obstacles \[m/s\], by which a bubble's
+    /// search box grows per second of its window.
+    reach: f64,
+}
+
+impl<'a> Ctx<'a> {
+    fn new(
+        params: &'a BandParams,
+        obstacles: &'a ObstacleSet,
+        seafloor: &'a Seafloor,
+        vehicle: Vec3,
+    ) -> Self {
+        let predict = match params.obstacle_motion {
+            ObstacleMotion::Static => None,
+            ObstacleMotion::Predict(p) => Some(p),
+        };
+        Ctx {
+            params,
+            range: params.influence_range(),
+            obstacles,
+            seafloor,
+            vehicle,
+            predict,
+            reach: if predict.is_some() {
+                obstacles.max_speed_bound()
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 impl Band {
@@ -346,6 +412,7 @@ impl Band {
             stale: true,
             cprime: Vec::new(),
             dprime: Vec::new(),
+            windows: Vec::new(),
             tried: Vec::new(),
             unjoinable: Vec::new(),
         };
@@ -431,6 +498,7 @@ impl Band {
         self.clearance.clear();
         self.clearance.resize(self.bubbles.len(), f64::INFINITY);
         self.springs.clear();
+        self.windows.clear();
         self.stale = true;
         self.tried.clear();
         self.unjoinable.clear();
@@ -473,9 +541,21 @@ impl Band {
     }
 
     /// Per-bubble exact clearance to the nearest obstacle of the last update \[m\]
-    /// (`f64::INFINITY` beyond the influence range).
+    /// (`f64::INFINITY` beyond the influence range): the distance Eq. (19) used, i.e. under
+    /// [`ObstacleMotion::Predict`] to the obstacles' swept volumes over each bubble's
+    /// arrival-time window ([`Band::arrival_windows`]).
     pub fn bubble_clearances(&self) -> &[f64] {
         &self.clearance
+    }
+
+    /// Per-bubble arrival-time windows `[t₀, t₁]` \[s\] from now, as the last update used them
+    /// under [`ObstacleMotion::Predict`] (see [`Prediction`]); empty for the paper's band.
+    pub fn arrival_windows(&self) -> &[(f64, f64)] {
+        if self.windows.len() == self.bubbles.len() {
+            &self.windows
+        } else {
+            &[]
+        }
     }
 
     /// Sets which side of net `id` is free (overrides the side seen from the vehicle).
@@ -528,13 +608,7 @@ impl Band {
             };
         }
         let params = self.params.clone();
-        let ctx = Ctx {
-            params: &params,
-            range: params.influence_range(),
-            obstacles,
-            seafloor,
-            vehicle,
-        };
+        let ctx = Ctx::new(&params, obstacles, seafloor, vehicle);
         // The free sides of nets that left the set are forgotten: the memory holds at most one
         // entry per net of `obstacles` (a net that is replaced in place, `ObstacleSet::replace`,
         // keeps its id and its side).
@@ -556,7 +630,7 @@ impl Band {
             // the new bubbles out again, so the band would grow to `max_bubbles` at hundreds of
             // times the cost of an update. No insertions then; the status reports the reason
             // (`VehicleInObstacle` / `WaypointInObstacle`).
-            if self.fixed_bubble_in_solid() {
+            if self.fixed_bubble_in_solid(&ctx) {
                 break;
             }
             let inserted = self.insert_disconnected(&ctx, &mut flags);
@@ -583,17 +657,7 @@ impl Band {
         unjoinable.retain(|k| self.gap_index(*k).is_some());
         self.unjoinable = unjoinable;
 
-        let min_clearance = self.polyline_clearance(&ctx);
-        let disconnected = self.bubbles.windows(2).any(|w| {
-            is_disconnected(
-                &w[0].center,
-                w[0].radius,
-                &w[1].center,
-                w[1].radius,
-                params.d_ol,
-            )
-        });
-        let status = self.status(min_clearance, disconnected, flags);
+        let (min_clearance, status) = self.judge(&ctx, flags);
         UpdateReport {
             status,
             iterations,
@@ -658,6 +722,7 @@ impl Band {
         self.forces.remove(i);
         self.clearance.remove(i);
         self.springs.clear();
+        self.windows.clear();
         self.stale = true;
     }
 
@@ -666,6 +731,7 @@ impl Band {
         self.forces.insert(i, BubbleForces::default());
         self.clearance.insert(i, f64::INFINITY);
         self.springs.clear();
+        self.windows.clear();
         self.stale = true;
     }
 
@@ -700,47 +766,66 @@ impl Band {
         }
         // Obstacles within range, Eq. (13) and Eq. (31).
         let mut clear_obs = f64::INFINITY;
+        // Under `Predict` the bubble's arrival-time window, and a search box grown by how far
+        // the fastest obstacle can come in that time.
+        let (window, search) = match ctx.predict {
+            Some(pred) => {
+                let w = self.window(i, &pred);
+                (w, ctx.range + ctx.reach * w.1)
+            }
+            None => ((0.0, 0.0), ctx.range),
+        };
         let net_sides = &mut self.net_sides;
-        ctx.obstacles.for_each_near(&p, ctx.range, |id, o| {
-            let Some(q) = o.query(&p) else {
-                flags.invalid_obstacle = true;
-                return;
-            };
-            if q.distance > ctx.range {
-                return;
-            }
-            flags.degenerate |= q.degenerate;
-            clear_obs = clear_obs.min(q.distance);
-            match o.kind {
-                ObstacleKind::Solid => {
-                    let offset = o.shape.as_ball().map_or(0.0, |b| b.radius);
-                    let fe =
-                        external_force(d_aff(q.distance, offset, params), &q.normal, params.k_ext);
-                    curvature += fe.norm();
-                    f.obstacle += fe;
+        let r = Vec3::repeat(search);
+        ctx.obstacles
+            .for_each_in_box_with_sigma(&(p - r), &(p + r), |id, o, sigma| {
+                let q = if ctx.predict.is_some() {
+                    o.query_swept(&p, window.0, window.1, sigma)
+                } else {
+                    o.query(&p)
+                };
+                let Some(q) = q else {
+                    flags.invalid_obstacle = true;
+                    return;
+                };
+                if q.distance > ctx.range {
+                    return;
                 }
-                ObstacleKind::Net => {
-                    let side = q.net_side.unwrap_or(NetSide::Outside);
-                    let free = match net_sides.iter().find(|(n, _)| *n == id) {
-                        Some((_, s)) => *s,
-                        None => {
-                            // First sight: the vehicle's side is free.
-                            let s = o
-                                .query(&ctx.vehicle)
-                                .and_then(|v| v.net_side)
-                                .unwrap_or(side);
-                            net_sides.push((id, s));
-                            s
-                        }
-                    };
-                    let crossed = side != free;
-                    let dir = if crossed { -q.normal } else { q.normal };
-                    let fnet = net_force(q.distance, &dir, crossed, params.k_net, params.r_min);
-                    curvature += fnet.norm();
-                    f.net += fnet;
+                flags.degenerate |= q.degenerate;
+                clear_obs = clear_obs.min(q.distance);
+                match o.kind {
+                    ObstacleKind::Solid => {
+                        let offset = o.shape.as_ball().map_or(0.0, |b| b.radius);
+                        let fe = external_force(
+                            d_aff(q.distance, offset, params),
+                            &q.normal,
+                            params.k_ext,
+                        );
+                        curvature += fe.norm();
+                        f.obstacle += fe;
+                    }
+                    ObstacleKind::Net => {
+                        let side = q.net_side.unwrap_or(NetSide::Outside);
+                        let free = match net_sides.iter().find(|(n, _)| *n == id) {
+                            Some((_, s)) => *s,
+                            None => {
+                                // First sight: the vehicle's side is free.
+                                let s = o
+                                    .query(&ctx.vehicle)
+                                    .and_then(|v| v.net_side)
+                                    .unwrap_or(side);
+                                net_sides.push((id, s));
+                                s
+                            }
+                        };
+                        let crossed = side != free;
+                        let dir = if crossed { -q.normal } else { q.normal };
+                        let fnet = net_force(q.distance, &dir, crossed, params.k_net, params.r_min);
+                        curvature += fnet.norm();
+                        f.net += fnet;
+                    }
                 }
-            }
-        });
+            });
         clearance = clearance.min(clear_obs);
         // Vertical-only deformation (Sec. 5.2.1): the gradient ∇ of every potential is
         // replaced by ∂/∂z, i.e. each force term keeps only its z component, before anything
@@ -998,6 +1083,49 @@ impl Band {
             let k = self.spring_parameters(j);
             self.springs.push(k);
         }
+        self.windows.clear();
+        if let ObstacleMotion::Predict(pred) = self.params.obstacle_motion {
+            let mut windows = core::mem::take(&mut self.windows);
+            self.arrival_times(&pred, n, &mut windows);
+            self.windows = windows;
+        }
+    }
+
+    /// The arrival-time window of bubble `i` (see [`Prediction`]): the frozen one while the
+    /// topology is the one they were frozen for, else computed from the current band.
+    fn window(&self, i: usize, pred: &Prediction) -> (f64, f64) {
+        if self.windows.len() == self.bubbles.len() {
+            self.windows[i]
+        } else {
+            let mut w = Vec::new();
+            self.arrival_times(pred, i + 1, &mut w);
+            w[i]
+        }
+    }
+
+    /// Arrival-time windows of bubbles `0..count` into `out` (see [`Prediction`]).
+    fn arrival_times(&self, pred: &Prediction, count: usize, out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        let n = self.bubbles.len();
+        let count = count.min(n);
+        let seg_time = |j: usize| -> f64 {
+            let (a, b) = (&self.bubbles[j], &self.bubbles[j + 1]);
+            let length = (b.center - a.center).norm();
+            let speed = pred.segment_speed(a.radius, length, &self.params);
+            let t = length / speed;
+            if t.is_finite() { t } else { pred.horizon_s }
+        };
+        let (lo_f, hi_f) = (1.0 - pred.time_margin, 1.0 + pred.time_margin);
+        let mut t = 0.0;
+        let mut before = 0.0;
+        for i in 0..count {
+            let after = if i + 1 < n { seg_time(i) } else { 0.0 };
+            let lo = (t - 0.5 * before) * lo_f;
+            let hi = (t + 0.5 * after) * hi_f;
+            out.push((lo.clamp(0.0, pred.horizon_s), hi.clamp(0.0, pred.horizon_s)));
+            t += after;
+            before = after;
+        }
     }
 
     fn spring_parameters(&self, j: usize) -> (f64, f64) {
@@ -1179,9 +1307,9 @@ impl Band {
     }
 
     /// Exact minimum clearance of the polyline (see [`UpdateReport::min_clearance`]).
-    fn polyline_clearance(&self, ctx: &Ctx<'_>) -> f64 {
+    fn polyline_clearance(&self, ctx: &Ctx<'_>, clearance: &[f64]) -> f64 {
         let mut best = f64::INFINITY;
-        for c in &self.clearance {
+        for c in clearance {
             best = best.min(*c);
         }
         // The seafloor, exactly along every segment (vertical clearance `z_max − z`: linear
@@ -1206,7 +1334,7 @@ impl Band {
         for (i, w) in self.bubbles.windows(2).enumerate() {
             let (a, b) = (w[0].center, w[1].center);
             let half = (b - a).norm() * 0.5;
-            let lb = self.clearance[i].min(self.clearance[i + 1]).min(ctx.range) - half;
+            let lb = clearance[i].min(clearance[i + 1]).min(ctx.range) - half;
             if lb >= best {
                 continue;
             }
@@ -1232,24 +1360,155 @@ impl Band {
         best
     }
 
+    /// [`UpdateReport::min_clearance`] under [`ObstacleMotion::Predict`]: every segment
+    /// against the volume each obstacle sweeps over the segment's arrival-time window (the
+    /// union of its two bubbles' windows; [`Obstacle::segment_swept_distance`], a lower
+    /// bound of the clearance of a vehicle running along the segment in that window), the
+    /// seafloor as for the paper's band, and `clearance` (the bubbles' swept clearances,
+    /// the vehicle's present one).
+    ///
+    /// [`Obstacle::segment_swept_distance`]: crate::Obstacle::segment_swept_distance
+    fn spacetime_polyline_clearance(
+        &self,
+        ctx: &Ctx<'_>,
+        pred: &Prediction,
+        clearance: &[f64],
+    ) -> f64 {
+        let mut best = clearance.iter().copied().fold(f64::INFINITY, f64::min);
+        match self.bubbles.as_slice() {
+            [only] => {
+                if let Some(z_max) = ctx.seafloor.z_max(only.center.x, only.center.y) {
+                    best = best.min(z_max - only.center.z);
+                }
+            }
+            bubbles => {
+                for w in bubbles.windows(2) {
+                    if let Some(c) = ctx
+                        .seafloor
+                        .min_clearance_on_segment(&w[0].center, &w[1].center)
+                    {
+                        best = best.min(c);
+                    }
+                }
+            }
+        }
+        for i in 0..self.bubbles.len().saturating_sub(1) {
+            let (a, b) = (self.bubbles[i].center, self.bubbles[i + 1].center);
+            let (t0, t1) = (self.window(i, pred).0, self.window(i + 1, pred).1);
+            let margin = best.min(ctx.range).max(0.0) + ctx.reach * t1;
+            let lo = a.inf(&b) - Vec3::repeat(margin);
+            let hi = a.sup(&b) + Vec3::repeat(margin);
+            ctx.obstacles
+                .for_each_in_box_with_sigma(&lo, &hi, |_, o, sigma| {
+                    if let Some(d) = o.segment_swept_distance(&a, &b, t0, t1, sigma) {
+                        best = best.min(d);
+                    }
+                });
+        }
+        best
+    }
+
     /// `true` when the vehicle's bubble or a waypoint's is inside a solid (signed clearance
     /// below zero; nets are unsigned and never count).
-    fn fixed_bubble_in_solid(&self) -> bool {
+    /// Under [`ObstacleMotion::Predict`] the vehicle's bubble is judged where the obstacles
+    /// are now, a waypoint's at its arrival time (inside a swept volume).
+    fn fixed_bubble_in_solid(&self, ctx: &Ctx<'_>) -> bool {
         self.bubbles
             .iter()
             .zip(self.clearance.iter())
             .enumerate()
-            .any(|(i, (b, c))| (i == 0 || b.is_waypoint) && *c < 0.0)
+            .any(|(i, (b, c))| {
+                if i == 0 && ctx.predict.is_some() {
+                    self.present_clearance(ctx, &b.center) < 0.0
+                } else {
+                    (i == 0 || b.is_waypoint) && *c < 0.0
+                }
+            })
     }
 
-    fn status(&self, min_clearance: f64, disconnected: bool, flags: Flags) -> BandStatus {
+    /// Exact clearance \[m\] of `p` to the obstacles where they are now (solids signed, nets
+    /// unsigned; `∞` beyond the influence range), as [`Band::evaluate`] computes it for the
+    /// paper's band.
+    fn present_clearance(&self, ctx: &Ctx<'_>, p: &Vec3) -> f64 {
+        let mut best = f64::INFINITY;
+        ctx.obstacles.for_each_near(p, ctx.range, |_, o| {
+            if let Some(q) = o.query(p)
+                && q.distance <= ctx.range
+            {
+                best = best.min(q.distance);
+            }
+        });
+        best
+    }
+
+    /// `true` when some bubble is closer than `d_safe` to the swept volume of a moving
+    /// obstacle (velocity or uncertainty not zero) over its arrival-time window.
+    fn predicts_conflict(&self, ctx: &Ctx<'_>, pred: &Prediction) -> bool {
+        let d_safe = ctx.params.d_safe;
+        (0..self.bubbles.len()).any(|i| {
+            let p = self.bubbles[i].center;
+            let (t0, t1) = self.window(i, pred);
+            let r = Vec3::repeat(ctx.range + ctx.reach * t1);
+            let mut conflict = false;
+            ctx.obstacles
+                .for_each_in_box_with_sigma(&(p - r), &(p + r), |_, o, sigma| {
+                    let moving = o.velocity != Vec3::zeros() || sigma > 0.0;
+                    if moving
+                        && o.kind == ObstacleKind::Solid
+                        && let Some(q) = o.query_swept(&p, t0, t1, sigma)
+                    {
+                        conflict |= q.distance < d_safe;
+                    }
+                });
+            conflict
+        })
+    }
+
+    /// The report's clearance and status of the band as it is (after an update or a reseed).
+    /// Under [`ObstacleMotion::Predict`] the collision and in-obstacle checks use the present
+    /// geometry, and a predicted conflict is looked for.
+    fn judge(&self, ctx: &Ctx<'_>, mut flags: Flags) -> (f64, BandStatus) {
+        let (min_clearance, spacetime) = match ctx.predict {
+            None => (self.polyline_clearance(ctx, &self.clearance), None),
+            Some(pred) => {
+                flags.predicted_conflict = self.predicts_conflict(ctx, &pred);
+                // The vehicle is judged where the obstacles are now; every other bubble at
+                // its arrival time (module docs).
+                let mut c = self.clearance.clone();
+                if let Some(b) = self.bubbles.first() {
+                    c[0] = self.present_clearance(ctx, &b.center);
+                }
+                (self.spacetime_polyline_clearance(ctx, &pred, &c), Some(c))
+            }
+        };
+        let clearance = spacetime.as_deref().unwrap_or(&self.clearance);
+        let disconnected = self.bubbles.windows(2).any(|w| {
+            is_disconnected(
+                &w[0].center,
+                w[0].radius,
+                &w[1].center,
+                w[1].radius,
+                ctx.params.d_ol,
+            )
+        });
+        let status = self.status(min_clearance, disconnected, flags, clearance);
+        (min_clearance, status)
+    }
+
+    fn status(
+        &self,
+        min_clearance: f64,
+        disconnected: bool,
+        flags: Flags,
+        clearance: &[f64],
+    ) -> BandStatus {
         // Vehicle or a waypoint inside a solid? (Bubble clearances are signed for solids and
         // unsigned for nets, so a negative one means inside a solid.)
-        if self.clearance.first().is_some_and(|c| *c < 0.0) {
+        if clearance.first().is_some_and(|c| *c < 0.0) {
             return BandStatus::Blocked(BlockedReason::VehicleInObstacle);
         }
         let mut wp = 0;
-        for (b, c) in self.bubbles.iter().zip(self.clearance.iter()) {
+        for (b, c) in self.bubbles.iter().zip(clearance.iter()) {
             if b.is_waypoint {
                 if *c < 0.0 {
                     return BandStatus::Blocked(BlockedReason::WaypointInObstacle { index: wp });
@@ -1266,7 +1525,9 @@ impl Band {
         if self.bubbles.iter().skip(1).any(|b| b.center.z < 0.0) {
             return BandStatus::Blocked(BlockedReason::AboveSurface);
         }
-        if disconnected {
+        if flags.predicted_conflict {
+            BandStatus::Degraded(DegradedReason::PredictedConflict)
+        } else if disconnected {
             BandStatus::Degraded(DegradedReason::Disconnected)
         } else if flags.bubble_limit {
             BandStatus::Degraded(DegradedReason::BubbleLimit)

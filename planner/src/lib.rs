@@ -6,13 +6,17 @@
 //! repulsion Eq. 31, Eq. 32–33 and vertical-only deformation of the lab trials), on exact
 //! distances to [parry](https://parry.rs) shapes indexed by parry's BVH.
 //!
+//! Beyond the paper: a velocity-aware (space-time) band for moving obstacles
+//! ([`ObstacleMotion::Predict`], issue 12), where each bubble sees the volume an obstacle
+//! sweeps over the bubble's arrival-time window; the paper's band is the default.
+//!
 //! It is pure computation: no I/O, no simulator, no viewer; `no_std` + `alloc` with the `std`
 //! feature off. World frame NED (`z` = depth, positive down, surface at `z = 0`), SI units,
 //! radians.
 //!
 //! | module | what | paper |
 //! |---|---|---|
-//! | [`params`] | [`BandParams`] and presets | Sec. 5.1.1, Table 1a, Table 2 |
+//! | [`params`] | [`BandParams`] and presets, [`ObstacleMotion`] | Sec. 5.1.1, Table 1a, Table 2 |
 //! | [`forces`] | one function per equation | Eq. (10), (12)–(13), (15), (17), (19)–(22), (31), (33) |
 //! | [`obstacle`] | [`Obstacle`], [`ObstacleSet`] (BVH) | Sec. 3.3 obstacles, generalised to shapes |
 //! | [`seafloor`] | [`Seafloor`] `z_max(x, y)` | Eq. (3), (16)–(17) |
@@ -67,7 +71,10 @@ pub use obstacle::{
     NetSide, Obstacle, ObstacleError, ObstacleId, ObstacleKind, ObstacleSet, SurfaceQuery,
     pose_from_translation_yaw,
 };
-pub use params::{BandParams, Deformation, Discretization, ParamsError, Repulsion, StepRule};
+pub use params::{
+    BandParams, Deformation, Discretization, ObstacleMotion, ParamsError, Prediction, Repulsion,
+    StepRule,
+};
 /// parry's pose type (glam-based), re-exported so callers need not depend on parry directly.
 pub use parry3d_f64::math::Pose;
 /// parry's shared shape type.

@@ -16,8 +16,17 @@
 //! * nets ([`ObstacleKind::Net`]): the unsigned distance to the nearest panel, and the side of
 //!   the panel (from the mesh's pseudo-normals), used by Eq. (31).
 //!
-//! Obstacle velocities are stored for callers that predict motion; the paper's method (and
-//! this crate) does not use them.
+//! # Moving obstacles
+//! An obstacle carries a velocity `v` (and, in its [`ObstacleSet`], an optional speed
+//! uncertainty `σ`, [`ObstacleSet::set_velocity_uncertainty`]). The paper's band ignores
+//! them. The velocity-aware band ([`ObstacleMotion::Predict`](crate::ObstacleMotion)) asks
+//! [`Obstacle::query_swept`] for the distance to the volume the obstacle sweeps while it
+//! translates at `v` over a time window `[t₀, t₁]`, grown by `σ t₁`:
+//! `S(t₀, t₁) = ⋃_{τ ∈ [t₀, t₁]} (O + v τ) ⊕ B(σ t₁)`. Outside it the distance is exact for
+//! every shape: for a ball it is the capsule `‖p − seg(c + v t₀, c + v t₁)‖ − r`; for any
+//! other shape it is the parry distance between the shape at its current pose and the
+//! segment `p − v τ`, `τ ∈ [t₀, t₁]` (moving the point against the obstacle instead of the
+//! obstacle along its path). The pose is translated only: a yaw rate is not predicted.
 
 use alloc::collections::BTreeMap;
 use alloc::vec::Vec;
@@ -26,7 +35,9 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::partitioning::{Bvh, BvhWorkspace};
 use parry3d_f64::query::{PointQuery, PointQueryWithLocation};
-use parry3d_f64::shape::{HeightField, HeightFieldCellStatus, SharedShape, TriMesh, TriMeshFlags};
+use parry3d_f64::shape::{
+    HeightField, HeightFieldCellStatus, Segment, SharedShape, TriMesh, TriMeshFlags,
+};
 use thiserror::Error;
 
 use crate::Vec3;
@@ -83,7 +94,8 @@ pub struct Obstacle {
     pub shape: SharedShape,
     /// World-from-shape pose (parry's glam-based `Pose`).
     pub pose: Pose,
-    /// Velocity of the obstacle in the world frame \[m/s\]; stored, not used by the band.
+    /// Velocity of the obstacle in the world frame \[m/s\]; ignored by the paper's band, used
+    /// by the velocity-aware band ([`ObstacleMotion::Predict`](crate::ObstacleMotion)).
     pub velocity: Vec3,
     /// Solid or net.
     pub kind: ObstacleKind,
@@ -363,6 +375,224 @@ impl Obstacle {
         (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
     }
 
+    /// Distance, closest point and normal at `point` to the volume the obstacle sweeps while
+    /// it translates at its velocity over the times `[t0, t1]` \[s\] from now, grown by
+    /// `sigma · t1` (`sigma` \[m/s\] a bound on the velocity error): see the
+    /// [module docs](self). `t0 ≤ t1` are clamped to `≥ 0`.
+    ///
+    /// * With zero velocity and zero `sigma`, exactly [`Obstacle::query`].
+    /// * Outside the swept volume the distance is exact (the ball's capsule, or parry's
+    ///   segment–shape distance), and `closest` is the closest point of the swept volume.
+    /// * Inside a ball's swept capsule the signed distance is exact too. Inside the swept
+    ///   volume of another shape the distance is negative or zero: the smaller of `0` and the
+    ///   signed distances to the obstacle at `t0` and at `t1` (an upper bound of the signed
+    ///   distance: the point is inside, by no less than that).
+    /// * Nets ([`ObstacleKind::Net`]) are not swept: their side (Eq. 31) is a property of the
+    ///   net at one pose; they get [`Obstacle::query`] at their pose predicted at the
+    ///   window's middle.
+    ///
+    /// `None` when the point, the obstacle, the times or `sigma` are not finite.
+    pub fn query_swept(&self, point: &Vec3, t0: f64, t1: f64, sigma: f64) -> Option<SurfaceQuery> {
+        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite()) {
+            return None;
+        }
+        let sigma = sigma.max(0.0);
+        let (t0, t1) = (t0.max(0.0), t1.max(0.0));
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        if self.velocity == Vec3::zeros() && sigma == 0.0 {
+            return self.query(point);
+        }
+        if !is_finite_vec(point) || !self.pose.is_finite() || !is_finite_vec(&self.velocity) {
+            return None;
+        }
+        let grow = sigma * t1;
+        let v = self.velocity;
+        let q = if self.kind == ObstacleKind::Net {
+            let shifted = point - v * (0.5 * (t0 + t1));
+            let mut q = self.query(&shifted)?;
+            q.closest += v * (0.5 * (t0 + t1));
+            q
+        } else if let Some(ball) = self.shape.as_ball() {
+            // The capsule of Eq. (12)'s ball: d = ‖p − s*‖ − r, s* the closest point of the
+            // centre's path [c + v t0, c + v t1].
+            let c = from_glam(self.pose.translation);
+            let (a, b) = (c + v * t0, c + v * t1);
+            let s = closest_on_segment(point, &a, &b);
+            match safe_normalize(&(point - s)) {
+                Some((n, norm)) => SurfaceQuery {
+                    distance: norm - ball.radius,
+                    normal: n,
+                    closest: s + n * ball.radius,
+                    degenerate: false,
+                    net_side: None,
+                },
+                None => SurfaceQuery {
+                    distance: -ball.radius,
+                    normal: -Vec3::z(),
+                    closest: s - Vec3::z() * ball.radius,
+                    degenerate: true,
+                    net_side: None,
+                },
+            }
+        } else {
+            self.swept_general(point, t0, t1)?
+        };
+        let q = SurfaceQuery {
+            distance: q.distance - grow,
+            closest: q.closest - q.normal * grow,
+            ..q
+        };
+        (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
+    }
+
+    /// Distance \[m\] from the segment `[a, b]` to the volume the obstacle sweeps over
+    /// `[t0, t1]` \[s\], grown by `sigma · t1` (as [`Obstacle::query_swept`], for a segment
+    /// of points that may be anywhere on it at any time of the window: a lower bound of the
+    /// clearance of a vehicle that runs along the segment within that window). Exact for
+    /// this definition outside the volume (a ball: segment to the swept capsule; another
+    /// shape: the parallelogram `[a, b] ⊕ (−v [t0, t1])` to the shape, as two triangles);
+    /// `0` or less when they touch (not signed). Nets are not swept (their pose at the
+    /// window's middle). `None` when something is not finite or parry cannot compute it.
+    pub fn segment_swept_distance(
+        &self,
+        a: &Vec3,
+        b: &Vec3,
+        t0: f64,
+        t1: f64,
+        sigma: f64,
+    ) -> Option<f64> {
+        use parry3d_f64::query::distance;
+        use parry3d_f64::shape::Triangle;
+        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite())
+            || !is_finite_vec(a)
+            || !is_finite_vec(b)
+            || !self.pose.is_finite()
+            || !is_finite_vec(&self.velocity)
+        {
+            return None;
+        }
+        let sigma = sigma.max(0.0);
+        let (t0, t1) = (t0.max(0.0), t1.max(0.0));
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        let v = self.velocity;
+        let (t0, t1) = if self.kind == ObstacleKind::Net {
+            let m = 0.5 * (t0 + t1);
+            (m, m)
+        } else {
+            (t0, t1)
+        };
+        let shape_dist = |g: &dyn parry3d_f64::shape::Shape| {
+            distance(&Pose::IDENTITY, g, &self.pose, &*self.shape)
+                .ok()
+                .map(|d| d.distance)
+        };
+        if v == Vec3::zeros() && sigma == 0.0 {
+            // Not moving: the band's static segment distance, to the bit.
+            return if let Some(ball) = self.shape.as_ball() {
+                let c = from_glam(self.pose.translation);
+                Some((c - closest_on_segment(&c, a, b)).norm() - ball.radius)
+            } else {
+                let seg = Segment::new(to_glam(a), to_glam(b));
+                shape_dist(&seg)
+            }
+            .filter(|d| d.is_finite());
+        }
+        let d = if let Some(ball) = self.shape.as_ball() {
+            let c = from_glam(self.pose.translation);
+            let axis = Segment::new(to_glam(&(c + v * t0)), to_glam(&(c + v * t1)));
+            let seg = Segment::new(to_glam(a), to_glam(b));
+            distance(&Pose::IDENTITY, &seg, &Pose::IDENTITY, &axis)
+                .ok()?
+                .distance
+                - ball.radius
+        } else {
+            let (a0, b0, a1, b1) = (a - v * t0, b - v * t0, a - v * t1, b - v * t1);
+            let area = (b0 - a0).cross(&(b1 - b0)).norm();
+            if area > 1e-12 * (1.0 + (b0 - a0).norm_squared() + (b1 - b0).norm_squared()) {
+                let t = |p: Vec3, q: Vec3, r: Vec3| {
+                    Triangle::new(to_glam(&p), to_glam(&q), to_glam(&r))
+                };
+                shape_dist(&t(a0, b0, b1))?.min(shape_dist(&t(a0, b1, a1))?)
+            } else {
+                // Degenerate parallelogram (no motion, or motion along the segment): the
+                // union of these segments covers it.
+                let mut best = f64::INFINITY;
+                for (p, q) in [(a0, b0), (a1, b1), (a0, a1), (b0, b1), (a0, b1), (b0, a1)] {
+                    best = best.min(shape_dist(&Segment::new(to_glam(&p), to_glam(&q)))?);
+                }
+                best
+            }
+        };
+        let d = d - sigma * t1;
+        d.is_finite().then_some(d)
+    }
+
+    /// [`Obstacle::query_swept`] for a shape other than a ball (no growth).
+    fn swept_general(&self, point: &Vec3, t0: f64, t1: f64) -> Option<SurfaceQuery> {
+        use parry3d_f64::query::{ClosestPoints, closest_points};
+        let v = self.velocity;
+        // The point moved against the obstacle: p − v τ for τ in [t0, t1].
+        let (a, b) = (point - v * t0, point - v * t1);
+        let seg = Segment::new(to_glam(&a), to_glam(&b));
+        let cp = closest_points(&Pose::IDENTITY, &seg, &self.pose, &*self.shape, f64::MAX);
+        match cp {
+            Ok(ClosestPoints::WithinMargin(on_seg, on_shape)) => {
+                let (q_seg, q_shape) = (from_glam(on_seg), from_glam(on_shape));
+                // τ* where the segment point is: p − v τ* = q_seg.
+                let tau = point - q_seg;
+                let closest = q_shape + tau;
+                match safe_normalize(&(q_seg - q_shape)) {
+                    Some((n, d)) => Some(SurfaceQuery {
+                        distance: d,
+                        normal: n,
+                        closest,
+                        degenerate: false,
+                        net_side: None,
+                    }),
+                    None => self.swept_inside(&a, &b, v, t0, t1),
+                }
+            }
+            Ok(ClosestPoints::Intersecting) => self.swept_inside(&a, &b, v, t0, t1),
+            // Unsupported by parry, or Disjoint (impossible with an infinite margin): the
+            // nearer of the two end poses, with its distance reduced by half the relative
+            // travel, a lower bound of the swept distance.
+            _ => {
+                let qa = self.query(&a)?;
+                let qb = self.query(&b)?;
+                let half = 0.5 * (v * (t1 - t0)).norm();
+                let (q, t) = if qa.distance <= qb.distance {
+                    (qa, t0)
+                } else {
+                    (qb, t1)
+                };
+                Some(SurfaceQuery {
+                    distance: q.distance - half,
+                    closest: q.closest + v * t,
+                    ..q
+                })
+            }
+        }
+    }
+
+    /// Inside (or on) the swept volume of a non-ball shape: the smaller of 0 and the signed
+    /// distances at the window's ends (see [`Obstacle::query_swept`]).
+    fn swept_inside(&self, a: &Vec3, b: &Vec3, v: Vec3, t0: f64, t1: f64) -> Option<SurfaceQuery> {
+        let qa = self.query(a)?;
+        let qb = self.query(b)?;
+        let (q, t) = if qa.distance <= qb.distance {
+            (qa, t0)
+        } else {
+            (qb, t1)
+        };
+        let distance = q.distance.min(0.0);
+        Some(SurfaceQuery {
+            distance,
+            closest: q.closest + v * t,
+            degenerate: q.degenerate || distance == 0.0,
+            ..q
+        })
+    }
+
     fn general_query(&self, point: &Vec3) -> SurfaceQuery {
         let p = to_glam(point);
         let mesh = self.shape.as_trimesh();
@@ -436,6 +666,18 @@ impl Obstacle {
     }
 }
 
+/// The point of the segment `[a, b]` closest to `p`.
+pub(crate) fn closest_on_segment(p: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a + ab * t
+}
+
 fn mesh_error(e: parry3d_f64::shape::TriMeshBuilderError) -> ObstacleError {
     use parry3d_f64::shape::TriMeshBuilderError as E;
     ObstacleError::BadMesh(match e {
@@ -503,6 +745,8 @@ struct Slot {
     generation: u32,
     obstacle: Option<Obstacle>,
     indexed: bool,
+    /// Bound on the velocity error \[m/s\] (0: the velocity is exact).
+    velocity_uncertainty: f64,
 }
 
 /// The obstacles of a world, indexed by parry's bounding-volume hierarchy.
@@ -558,6 +802,7 @@ impl ObstacleSet {
                     generation: 0,
                     obstacle: None,
                     indexed: false,
+                    velocity_uncertainty: 0.0,
                 });
                 (self.slots.len() - 1) as u32
             }
@@ -565,6 +810,7 @@ impl ObstacleSet {
         let slot = &mut self.slots[index as usize];
         slot.obstacle = Some(obstacle);
         slot.indexed = aabb.is_some();
+        slot.velocity_uncertainty = 0.0;
         if let Some(aabb) = aabb {
             self.bvh.insert(aabb, index);
         }
@@ -671,6 +917,80 @@ impl ObstacleSet {
             self.refit();
         }
         old.ok_or(ObstacleError::UnknownId)
+    }
+
+    /// Sets the bound `sigma` \[m/s\] on the error of obstacle `id`'s velocity (a tracker's
+    /// speed uncertainty; 0, the default, for an exact velocity). The velocity-aware band
+    /// grows the obstacle's swept volume by `sigma · t` over a window ending at `t`
+    /// ([`Obstacle::query_swept`]).
+    ///
+    /// # Errors
+    /// [`ObstacleError::UnknownId`], or [`ObstacleError::NotFinite`] /
+    /// [`ObstacleError::NotPositive`] for a `sigma` that is not finite or is negative (the
+    /// set is then unchanged).
+    pub fn set_velocity_uncertainty(
+        &mut self,
+        id: ObstacleId,
+        sigma: f64,
+    ) -> Result<(), ObstacleError> {
+        if self.slot(id).is_none() {
+            return Err(ObstacleError::UnknownId);
+        }
+        if !sigma.is_finite() {
+            return Err(ObstacleError::NotFinite);
+        }
+        if sigma < 0.0 {
+            return Err(ObstacleError::NotPositive);
+        }
+        self.slots[id.index as usize].velocity_uncertainty = sigma;
+        Ok(())
+    }
+
+    /// The velocity uncertainty of obstacle `id` \[m/s\] (see
+    /// [`ObstacleSet::set_velocity_uncertainty`]); `None` for an unknown id.
+    pub fn velocity_uncertainty(&self, id: ObstacleId) -> Option<f64> {
+        self.slot(id).map(|s| s.velocity_uncertainty)
+    }
+
+    /// The largest `‖v‖ + σ` over the indexed obstacles \[m/s\] (0 for a static world): how
+    /// far a swept volume can reach per second of prediction. `O(n)`.
+    pub fn max_speed_bound(&self) -> f64 {
+        self.slots
+            .iter()
+            .filter(|s| s.indexed)
+            .filter_map(|s| {
+                s.obstacle
+                    .as_ref()
+                    .map(|o| o.velocity.norm() + s.velocity_uncertainty)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// As [`ObstacleSet::for_each_in_box`], with each obstacle's velocity uncertainty.
+    pub(crate) fn for_each_in_box_with_sigma(
+        &self,
+        min: &Vec3,
+        max: &Vec3,
+        mut f: impl FnMut(ObstacleId, &Obstacle, f64),
+    ) {
+        if self.bvh.is_empty() {
+            return;
+        }
+        let aabb = Aabb::new(to_glam(min), to_glam(max));
+        for leaf in self.bvh.intersect_aabb(&aabb) {
+            if let Some(slot) = self.slots.get(leaf as usize)
+                && let Some(o) = slot.obstacle.as_ref()
+            {
+                f(
+                    ObstacleId {
+                        index: leaf,
+                        generation: slot.generation,
+                    },
+                    o,
+                    slot.velocity_uncertainty,
+                );
+            }
+        }
     }
 
     /// Tightens the BVH after moves (called automatically; `O(n)`).

@@ -21,6 +21,8 @@
 
 use thiserror::Error;
 
+use crate::guidance::{GuidanceParams, SpeedLaw};
+
 /// Which exponent `D_aff` the obstacle potential (11) uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -105,6 +107,118 @@ pub enum StepRule {
     PerBubble,
 }
 
+/// How the band treats obstacle velocities ([`Obstacle::velocity`](crate::Obstacle)).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ObstacleMotion {
+    /// The paper's band (Sec. 3): every obstacle is where it is now; velocities are ignored.
+    #[default]
+    Static,
+    /// The velocity-aware (space-time) band: each bubble gets an expected arrival time, and
+    /// the distance of Eqs. (11)–(13) and (19) is to the obstacle's swept volume over the
+    /// bubble's arrival-time window (see [`Prediction`] and the `band` module docs).
+    Predict(Prediction),
+}
+
+/// Arrival-time model of [`ObstacleMotion::Predict`].
+///
+/// The band does not run the guidance law, so it carries the part of it that sets the speed:
+/// the speed law and `U_min`, `U_max` of [`GuidanceParams`] (Eq. 26 or Eq. 32). Bubble `0` is
+/// reached at `t = 0`; the segment from bubble `j` to bubble `j + 1` (length `L_j`) is
+/// travelled at
+/// * Eq. (26) ([`SpeedLaw::BubbleRadius`]): `U_j = (r_j − r_min)(U_max − U_min)/(r_max − r_min)
+///   + U_min`, the speed the guidance law commands when bubble `j` is the vehicle's bubble
+///   (its radius as last computed, Eq. 19);
+/// * Eq. (32) ([`SpeedLaw::TimeConstant`]): `U_j = clamp(L_j / t_c, U_min, U_max)`, the speed
+///   commanded when bubble `j + 1` is the next bubble and the vehicle is at bubble `j`.
+///
+/// Bubble `i` is reached at `t_i = Σ_{j<i} L_j / U_j`, and its window is from the middle of
+/// the segment before it to the middle of the segment after it:
+/// `[t_i − ½ L_{i−1}/U_{i−1}, t_i + ½ L_i/U_i]`, widened by `time_margin` (the lower end
+/// multiplied by `1 − time_margin`, the upper by `1 + time_margin`) and clipped to
+/// `[0, horizon_s]`. These are estimates: the vehicle lags its reference, currents push it,
+/// and the radii change as the band moves; `time_margin` covers the error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Prediction {
+    /// The guidance law's speed law (Eq. 26 or Eq. 32).
+    pub speed_law: SpeedLaw,
+    /// `U_min` of the guidance law \[m/s\], > 0.
+    pub u_min: f64,
+    /// `U_max` of the guidance law \[m/s\], ≥ `u_min`.
+    pub u_max: f64,
+    /// Predictions stop at this time \[s\], > 0: later windows are clipped to it (a constant
+    /// velocity is not believed for ever). Default 60 s.
+    pub horizon_s: f64,
+    /// Relative widening of every arrival-time window (dimensionless, in `[0, 1)`).
+    /// Default 0.25.
+    pub time_margin: f64,
+}
+
+impl Prediction {
+    /// The arrival-time model of the guidance parameters `g` (its speed law, `U_min`,
+    /// `U_max`), with a 60 s horizon and a 25 % time margin.
+    pub fn from_guidance(g: &GuidanceParams) -> Self {
+        Self {
+            speed_law: g.speed_law,
+            u_min: g.u_min,
+            u_max: g.u_max,
+            horizon_s: 60.0,
+            time_margin: 0.25,
+        }
+    }
+
+    /// Checks finiteness and ranges (`0 < u_min ≤ u_max`, `t_c > 0`, `horizon_s > 0`,
+    /// `0 ≤ time_margin < 1`).
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        GuidanceParams {
+            speed_law: self.speed_law,
+            u_min: self.u_min,
+            u_max: self.u_max,
+        }
+        .validate()?;
+        for (field, value) in [
+            ("horizon_s", self.horizon_s),
+            ("time_margin", self.time_margin),
+        ] {
+            if !value.is_finite() {
+                return Err(ParamsError::NotFinite { field, value });
+            }
+            if value < 0.0 {
+                return Err(ParamsError::Negative { field, value });
+            }
+        }
+        if self.horizon_s <= 0.0 {
+            return Err(ParamsError::NotPositive {
+                field: "horizon_s",
+                value: self.horizon_s,
+            });
+        }
+        if self.time_margin >= 1.0 {
+            return Err(ParamsError::Inconsistent("time_margin must be in [0, 1)"));
+        }
+        Ok(())
+    }
+
+    /// Speed \[m/s\] on a segment of length `length` \[m\] starting at a bubble of radius
+    /// `radius` \[m\] (see the type docs).
+    pub fn segment_speed(&self, radius: f64, length: f64, band: &BandParams) -> f64 {
+        let g = GuidanceParams {
+            speed_law: self.speed_law,
+            u_min: self.u_min,
+            u_max: self.u_max,
+        };
+        match self.speed_law {
+            SpeedLaw::BubbleRadius => crate::guidance::speed_from_radius(radius, &g, band),
+            SpeedLaw::TimeConstant { t_c } => {
+                crate::guidance::speed_from_time_constant(length, t_c, &g)
+            }
+        }
+    }
+}
+
 /// Elastic-band parameters. See the [module docs](self) for the presets table.
 ///
 /// Build from a preset and override fields: `BandParams { d_safe: 2.0, ..BandParams::field() }`.
@@ -179,6 +293,9 @@ pub struct BandParams {
     /// where their force falls below `ε` are skipped (see [`BandParams::influence_range`]).
     /// > 0. Default: 1e-3.
     pub force_epsilon: f64,
+    /// Obstacles where they are now (the paper's band, the default) or predicted along
+    /// their velocity over each bubble's arrival time ([`ObstacleMotion::Predict`]).
+    pub obstacle_motion: ObstacleMotion,
 }
 
 impl Default for BandParams {
@@ -215,6 +332,7 @@ impl BandParams {
             max_insertion_rounds: 8,
             max_bubbles: 1000,
             force_epsilon: 1e-3,
+            obstacle_motion: ObstacleMotion::Static,
         }
     }
 
@@ -386,6 +504,9 @@ impl BandParams {
         }
         if self.max_bubbles < 2 {
             return Err(ParamsError::Inconsistent("max_bubbles must be at least 2"));
+        }
+        if let ObstacleMotion::Predict(p) = &self.obstacle_motion {
+            p.validate()?;
         }
         Ok(())
     }

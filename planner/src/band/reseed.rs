@@ -19,7 +19,7 @@ use alloc::vec::Vec;
 
 use super::{Band, BandError, Bubble, BubbleForces, Ctx, Flags, UpdateReport};
 use crate::Vec3;
-use crate::forces::{is_disconnected, radius_from_clearance};
+use crate::forces::radius_from_clearance;
 use crate::global::clearance::{RegionObstacles, obstacle_clearance};
 use crate::numerics::is_finite_vec;
 use crate::obstacle::ObstacleSet;
@@ -56,13 +56,7 @@ impl Band {
         }
         let mut band = Band::new(params, vehicle, waypoints)?;
         let params = band.params.clone();
-        let ctx = Ctx {
-            params: &params,
-            range: params.influence_range(),
-            obstacles,
-            seafloor,
-            vehicle,
-        };
+        let ctx = Ctx::new(&params, obstacles, seafloor, vehicle);
         band.bubbles.clear();
         band.clearance.clear();
         let all = core::iter::once(&vehicle)
@@ -114,13 +108,7 @@ impl Band {
         self.tried.clear();
         self.unjoinable.clear();
         let params = self.params.clone();
-        let ctx = Ctx {
-            params: &params,
-            range: params.influence_range(),
-            obstacles,
-            seafloor,
-            vehicle,
-        };
+        let ctx = Ctx::new(&params, obstacles, seafloor, vehicle);
         let rest: Vec<Bubble> = match self.bubbles.iter().position(|b| b.is_waypoint) {
             Some(k) => self.bubbles[k + 1..].to_vec(),
             None => Vec::new(),
@@ -221,18 +209,8 @@ impl Band {
         let mut flags = Flags::default();
         self.freeze_springs();
         let insertions = self.insert_disconnected(ctx, &mut flags);
-        let min_clearance = self.polyline_clearance(ctx);
-        let disconnected = self.bubbles.windows(2).any(|w| {
-            is_disconnected(
-                &w[0].center,
-                w[0].radius,
-                &w[1].center,
-                w[1].radius,
-                ctx.params.d_ol,
-            )
-        });
         flags.not_converged = true;
-        let status = self.status(min_clearance, disconnected, flags);
+        let (min_clearance, status) = self.judge(ctx, flags);
         UpdateReport {
             status,
             iterations: 0,
@@ -291,6 +269,7 @@ fn next_spacing(c: f64, r: f64, p: &BandParams) -> f64 {
 mod tests {
     use super::*;
     use crate::band::{BandStatus, DegradedReason};
+    use crate::forces::is_disconnected;
     use crate::obstacle::Obstacle;
 
     #[test]
