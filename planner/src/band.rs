@@ -55,12 +55,12 @@
 //!
 //! The report is in space-time too: [`UpdateReport::min_clearance`] is the least distance of
 //! every band segment to the volume each obstacle sweeps over the segment's window (a lower
-//! bound of what a vehicle running along it then would see), so `Blocked(Collision)` means
-//! the band runs into an obstacle *when the vehicle gets there*, and a waypoint is "in an
-//! obstacle" when one sweeps over it at its arrival time. Only the vehicle's own bubble is
-//! judged where the obstacles are now (`VehicleInObstacle`). A bubble left closer than
-//! `d_safe` to a moving obstacle's swept volume after the relaxation is reported as
-//! [`DegradedReason::PredictedConflict`]. The global fallback and the reseed place bubbles on
+//! bound of what a vehicle running along it then would see), and a waypoint is "in an
+//! obstacle" when one sweeps over it at its arrival time. `Blocked(Collision)` is judged on
+//! the vehicle's bubble and first segment (whose window starts now); the vehicle's bubble is
+//! judged where the obstacles are now (`VehicleInObstacle`). A predicted collision further
+//! along, or a bubble left closer than `d_safe` to a moving obstacle's swept volume after the
+//! relaxation, is reported as [`DegradedReason::PredictedConflict`]. The global fallback and the reseed place bubbles on
 //! the present geometry; the next update predicts again.
 //!
 //! # Insertions the relaxation undoes
@@ -183,8 +183,8 @@ pub enum DegradedReason {
     InvalidObstacle,
     /// [`ObstacleMotion::Predict`] only: after the relaxation, some bubble is closer than
     /// `d_safe` to the swept volume of a *moving* obstacle over the bubble's arrival-time
-    /// window (a predicted d_safe violation the band could not resolve). The band is clear of
-    /// every obstacle where it is now (else the status would be blocked).
+    /// window, or a segment beyond the first touches a swept volume (a predicted d_safe
+    /// violation or collision the band could not resolve).
     PredictedConflict,
 }
 
@@ -1368,12 +1368,16 @@ impl Band {
     /// the vehicle's present one).
     ///
     /// [`Obstacle::segment_swept_distance`]: crate::Obstacle::segment_swept_distance
+    ///
+    /// Returns that minimum and the one of the vehicle's bubble and first segment only (its
+    /// window starts now: what `Blocked(Collision)` is judged on).
     fn spacetime_polyline_clearance(
         &self,
         ctx: &Ctx<'_>,
         pred: &Prediction,
         clearance: &[f64],
-    ) -> f64 {
+    ) -> (f64, f64) {
+        let mut first = clearance.first().copied().unwrap_or(f64::INFINITY);
         let mut best = clearance.iter().copied().fold(f64::INFINITY, f64::min);
         match self.bubbles.as_slice() {
             [only] => {
@@ -1398,14 +1402,37 @@ impl Band {
             let margin = best.min(ctx.range).max(0.0) + ctx.reach * t1;
             let lo = a.inf(&b) - Vec3::repeat(margin);
             let hi = a.sup(&b) + Vec3::repeat(margin);
+            let margin = if i == 0 {
+                ctx.range + ctx.reach * t1
+            } else {
+                margin
+            };
+            let lo = if i == 0 {
+                a.inf(&b) - Vec3::repeat(margin)
+            } else {
+                lo
+            };
+            let hi = if i == 0 {
+                a.sup(&b) + Vec3::repeat(margin)
+            } else {
+                hi
+            };
             ctx.obstacles
                 .for_each_in_box_with_sigma(&lo, &hi, |_, o, sigma| {
                     if let Some(d) = o.segment_swept_distance(&a, &b, t0, t1, sigma) {
                         best = best.min(d);
+                        if i == 0 {
+                            first = first.min(d);
+                        }
                     }
                 });
+            if i == 0 {
+                if let Some(c) = ctx.seafloor.min_clearance_on_segment(&a, &b) {
+                    first = first.min(c);
+                }
+            }
         }
-        best
+        (best, first)
     }
 
     /// `true` when the vehicle's bubble or a waypoint's is inside a solid (signed clearance
@@ -1478,10 +1505,17 @@ impl Band {
                 if let Some(b) = self.bubbles.first() {
                     c[0] = self.present_clearance(ctx, &b.center);
                 }
-                (self.spacetime_polyline_clearance(ctx, &pred, &c), Some(c))
+                let (all, first) = self.spacetime_polyline_clearance(ctx, &pred, &c);
+                // A collision predicted beyond the vehicle's first segment is a conflict,
+                // not (yet) a collision.
+                flags.predicted_conflict |= all <= 0.0;
+                (all, Some((c, first)))
             }
         };
-        let clearance = spacetime.as_deref().unwrap_or(&self.clearance);
+        let (clearance, judged) = match &spacetime {
+            Some((c, first)) => (c.as_slice(), *first),
+            None => (self.clearance.as_slice(), min_clearance),
+        };
         let disconnected = self.bubbles.windows(2).any(|w| {
             is_disconnected(
                 &w[0].center,
@@ -1491,7 +1525,7 @@ impl Band {
                 ctx.params.d_ol,
             )
         });
-        let status = self.status(min_clearance, disconnected, flags, clearance);
+        let status = self.status(judged, disconnected, flags, clearance);
         (min_clearance, status)
     }
 

@@ -150,7 +150,8 @@ pub struct Prediction {
     /// `U_max` of the guidance law \[m/s\], ≥ `u_min`.
     pub u_max: f64,
     /// Predictions stop at this time \[s\], > 0: later windows are clipped to it (a constant
-    /// velocity is not believed for ever). Default 60 s.
+    /// velocity is not believed for ever: an obstacle on a looping path turns). Default 30 s
+    /// (15 m of band at the simulation preset's `U_max`).
     pub horizon_s: f64,
     /// Relative widening of every arrival-time window (dimensionless, in `[0, 1)`).
     /// Default 0.25.
@@ -159,13 +160,13 @@ pub struct Prediction {
 
 impl Prediction {
     /// The arrival-time model of the guidance parameters `g` (its speed law, `U_min`,
-    /// `U_max`), with a 60 s horizon and a 25 % time margin.
+    /// `U_max`), with a 30 s horizon and a 25 % time margin.
     pub fn from_guidance(g: &GuidanceParams) -> Self {
         Self {
             speed_law: g.speed_law,
             u_min: g.u_min,
             u_max: g.u_max,
-            horizon_s: 60.0,
+            horizon_s: 30.0,
             time_margin: 0.25,
         }
     }

@@ -147,8 +147,11 @@ fn clearance_at_meeting(band: &Band, ball: &Obstacle, pred: &Prediction) -> f64 
 #[test]
 fn head_on_ball_predicted_band_keeps_d_safe() {
     let g = GuidanceParams::simulation();
+    // A horizon that covers the meeting (~35 s ahead; the default 30 s horizon sees it once
+    // it is that close, see the closed-loop test).
     let pred = Prediction {
         time_margin: 0.0,
+        horizon_s: 60.0,
         ..Prediction::from_guidance(&g)
     };
     let ball =
@@ -158,10 +161,14 @@ fn head_on_ball_predicted_band_keeps_d_safe() {
     let start = Vec3::new(0.0, 0.0, 5.0);
     let goal = [Vec3::new(45.0, 0.0, 5.0)];
     let mut results = Vec::new();
-    for params in [
-        BandParams::simulation(),
-        predict(BandParams::simulation(), &g),
-    ] {
+    let predicting = BandParams {
+        obstacle_motion: ObstacleMotion::Predict(Prediction {
+            horizon_s: 60.0,
+            ..Prediction::from_guidance(&g)
+        }),
+        ..BandParams::simulation()
+    };
+    for params in [BandParams::simulation(), predicting] {
         let d_safe = params.d_safe;
         let mut band = Band::new(params, start, &goal).unwrap();
         let mut report = band.update(start, &set, &Seafloor::None);
@@ -233,8 +240,9 @@ fn head_on_ball_closed_loop() {
     assert!(out[0].0 < d_safe, "static band kept {} m", out[0].0);
     // The band's own equilibrium sits at d_safe from what it sees (Eq. 19 gives r_min there
     // and the repulsion balances the springs), and the vehicle runs the chords between
-    // bubbles, so the vehicle can pass a few millimetres inside d_safe (measured: 0.297 m
-    // for d_safe = 0.3 m). The paper's band around this moving ball: 0.053 m.
+    // bubbles, so the vehicle may pass a little inside d_safe. Measured with the default
+    // 30 s horizon: 0.369 m for d_safe = 0.3 m (20 s: 0.236 m, 40 s: 0.448 m, 60 s: 0.297 m).
+    // The paper's band around this moving ball: 0.053 m.
     assert!(
         out[1].0 >= 0.95 * d_safe,
         "predicting band kept only {} m",
@@ -342,12 +350,14 @@ fn arrival_windows_grow_along_the_band() {
     let g = GuidanceParams::simulation();
     let set = ObstacleSet::new();
     let start = Vec3::new(0.0, 0.0, 5.0);
-    let mut band = Band::new(
-        predict(BandParams::simulation(), &g),
-        start,
-        &[Vec3::new(20.0, 0.0, 5.0)],
-    )
-    .unwrap();
+    let params = BandParams {
+        obstacle_motion: ObstacleMotion::Predict(Prediction {
+            horizon_s: 100.0,
+            ..Prediction::from_guidance(&g)
+        }),
+        ..BandParams::simulation()
+    };
+    let mut band = Band::new(params, start, &[Vec3::new(20.0, 0.0, 5.0)]).unwrap();
     band.update(start, &set, &Seafloor::None);
     let w = band.arrival_windows();
     assert_eq!(w.len(), band.bubbles().len());
