@@ -1426,10 +1426,10 @@ impl Band {
                         }
                     }
                 });
-            if i == 0 {
-                if let Some(c) = ctx.seafloor.min_clearance_on_segment(&a, &b) {
-                    first = first.min(c);
-                }
+            if i == 0
+                && let Some(c) = ctx.seafloor.min_clearance_on_segment(&a, &b)
+            {
+                first = first.min(c);
             }
         }
         (best, first)

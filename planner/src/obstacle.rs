@@ -463,12 +463,14 @@ impl Obstacle {
     ) -> Option<f64> {
         use parry3d_f64::query::distance;
         use parry3d_f64::shape::Triangle;
-        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite())
-            || !is_finite_vec(a)
-            || !is_finite_vec(b)
-            || !self.pose.is_finite()
-            || !is_finite_vec(&self.velocity)
-        {
+        let finite = t0.is_finite()
+            && t1.is_finite()
+            && sigma.is_finite()
+            && is_finite_vec(a)
+            && is_finite_vec(b)
+            && self.pose.is_finite()
+            && is_finite_vec(&self.velocity);
+        if !finite {
             return None;
         }
         let sigma = sigma.max(0.0);

@@ -127,9 +127,9 @@ pub enum ObstacleMotion {
 /// the speed law and `U_min`, `U_max` of [`GuidanceParams`] (Eq. 26 or Eq. 32). Bubble `0` is
 /// reached at `t = 0`; the segment from bubble `j` to bubble `j + 1` (length `L_j`) is
 /// travelled at
-/// * Eq. (26) ([`SpeedLaw::BubbleRadius`]): `U_j = (r_j − r_min)(U_max − U_min)/(r_max − r_min)
-///   + U_min`, the speed the guidance law commands when bubble `j` is the vehicle's bubble
-///   (its radius as last computed, Eq. 19);
+/// * Eq. (26) ([`SpeedLaw::BubbleRadius`]):
+///   `U_j = (r_j − r_min)(U_max − U_min)/(r_max − r_min) + U_min`, the speed the guidance law
+///   commands when bubble `j` is the vehicle's bubble (its radius as last computed, Eq. 19);
 /// * Eq. (32) ([`SpeedLaw::TimeConstant`]): `U_j = clamp(L_j / t_c, U_min, U_max)`, the speed
 ///   commanded when bubble `j + 1` is the next bubble and the vehicle is at bubble `j`.
 ///
