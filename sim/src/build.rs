@@ -12,7 +12,8 @@ use seaband_autopilot::{EkfParams, GstaParams, PiSlidingModeParams};
 use seaband_planner::global::FallbackParams;
 use seaband_planner::guidance::GuidanceParams;
 use seaband_planner::{
-    BandParams, HeightGrid, Obstacle, ObstacleKind, Seafloor, Vec3, pose_from_translation_yaw,
+    BandParams, HeightGrid, Obstacle, ObstacleKind, ObstacleMotion, Prediction, Seafloor, Vec3,
+    pose_from_translation_yaw,
 };
 use seaband_vehicles::VehicleModel;
 use serde::Serialize;
@@ -444,6 +445,23 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         )]));
     };
     band.acceptance_radius = acceptance_radius;
+    // Issue 12: the band's obstacle motion. Velocities are known when the obstacles' true
+    // states are fed to the planner (not through the USBL tracker, which gives positions).
+    let velocities_known =
+        !track_obstacles_by_usbl && obstacles.iter().any(|o| !o.motion.is_static());
+    band.obstacle_motion = match f.planner.obstacle_motion.as_deref() {
+        Some("static") => ObstacleMotion::Static,
+        Some("predict") => ObstacleMotion::Predict(Prediction::from_guidance(&guidance)),
+        None if velocities_known => ObstacleMotion::Predict(Prediction::from_guidance(&guidance)),
+        None => ObstacleMotion::Static,
+        Some(other) => {
+            return Err(ScenarioError::Invalid(vec![err(
+                "planner.obstacle_motion",
+                format!("unknown obstacle motion `{other}`"),
+                "one of: static (the paper's band), predict (the velocity-aware band of issue 12)",
+            )]));
+        }
+    };
     Ok(BuiltWorld {
         name: world.name(),
         seed: f.world.seed,

@@ -129,6 +129,13 @@ pub struct PlannerSection {
     /// paper's band alone (the stuck detector still reports). Default `true`.
     #[serde(default)]
     pub fallback: Option<bool>,
+    /// Issue 12: `"static"` (the paper's band: obstacles where they are now) or `"predict"`
+    /// (the velocity-aware band: each bubble sees the volume the obstacles sweep at their
+    /// velocity over its arrival-time window, timed by the guidance law's speed law and
+    /// `U_min`/`U_max`). Default `predict` when an obstacle moves and its velocity is known
+    /// (true obstacle states; the USBL tracker gives none), else `static`.
+    #[serde(default)]
+    pub obstacle_motion: Option<String>,
     /// Field overrides of the preset.
     #[serde(flatten)]
     pub overrides: toml::Table,
