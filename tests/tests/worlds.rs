@@ -256,3 +256,44 @@ fn without_the_fallback_the_stuck_worlds_are_reported_and_never_ok() {
         );
     }
 }
+
+/// Least clearance of the vehicle centre to the world's obstacles (m), collisions, passed.
+fn dynamic_world_outcome(obstacle_motion: &str) -> (f64, usize, bool) {
+    let path = seaband_tests::workspace().join("worlds/sim-dynamic-obstacles.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("[planner]\n"));
+    let text = text.replacen(
+        "[planner]\n",
+        &format!("[planner]\nobstacle_motion = \"{obstacle_motion}\"\n"),
+        1,
+    );
+    let world = seaband_sim::scenario::parse_world(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let built = build(&world).unwrap();
+    let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+    let least = out
+        .metrics
+        .clearances
+        .iter()
+        .filter(|c| c.target.starts_with('O'))
+        .map(|c| c.min_m)
+        .fold(f64::INFINITY, f64::min);
+    (least, out.metrics.collisions.len(), out.metrics.passed)
+}
+
+/// Issue 12: the paper's band (`obstacle_motion = "static"`) in the restored dynamic world
+/// does worse than the predicting band (the world's default): it comes closer to the
+/// obstacles or hits them. Both outcomes are printed.
+#[test]
+fn paper_band_does_worse_in_the_dynamic_obstacle_world() {
+    let (s_least, s_hits, s_passed) = dynamic_world_outcome("static");
+    let (p_least, p_hits, p_passed) = dynamic_world_outcome("predict");
+    println!(
+        "static band: least clearance {s_least:.3} m, {s_hits} collisions, passed {s_passed}; \
+         predicting band: least clearance {p_least:.3} m, {p_hits} collisions, passed {p_passed}"
+    );
+    assert!(p_hits <= s_hits, "the predicting band collided more");
+    assert!(
+        s_least < p_least,
+        "the paper's band kept {s_least:.3} m, the predicting band {p_least:.3} m"
+    );
+}
