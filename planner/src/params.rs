@@ -401,12 +401,16 @@ impl BandParams {
     /// Relaxed to convergence within each update (`max_iterations = 100`), the printed forces
     /// drive the band through the insert/remove cycle described on
     /// [`Discretization::LengthWeighted`] dozens of times per update (`docs/reproduction.md`).
+    ///
+    /// The printed band sees obstacles where they are now (Sec. 3): `obstacle_motion` becomes
+    /// [`ObstacleMotion::Static`] ([`BandParams::with_default_band`] leaves it so).
     #[must_use]
     pub fn as_printed(self) -> Self {
         Self {
             discretization: Discretization::Paper,
             step_rule: StepRule::PerBubble,
             max_iterations: 1,
+            obstacle_motion: ObstacleMotion::Static,
             ..self
         }
     }
