@@ -117,8 +117,9 @@ pub struct BuiltWorld {
     pub track_obstacles_by_usbl: bool,
     /// Obstacles.
     pub obstacles: Vec<BuiltObstacle>,
-    /// Net pen.
-    pub net_pen: Option<NetPen>,
+    /// Net pens (`[net_pen]` or `[[net_pens]]`), in file order, each with its name
+    /// ([`NetPen::name`]).
+    pub net_pens: Vec<NetPen>,
     /// Seafloor for the planner.
     pub seafloor: Seafloor,
     /// Seafloor for the recording.
@@ -396,18 +397,23 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         }
     }
 
-    let net_pen = f.net_pen.as_ref().map(|n| {
-        NetPen::new(
-            n.center,
-            n.diameter_m,
-            n.wall_depth_m,
-            n.cone_tip_depth_m,
-            n.segments.unwrap_or(48),
-            n.rings.unwrap_or(8),
-            n.deflection_m_per_m2s2.unwrap_or(50.0),
-            n.deforming.unwrap_or(true),
-        )
-    });
+    let net_pens = f
+        .net_pens()
+        .into_iter()
+        .map(|(name, _, n)| {
+            NetPen::new(
+                n.center,
+                n.diameter_m,
+                n.wall_depth_m,
+                n.cone_tip_depth_m,
+                n.segments.unwrap_or(48),
+                n.rings.unwrap_or(8),
+                n.deflection_m_per_m2s2.unwrap_or(50.0),
+                n.deforming.unwrap_or(true),
+            )
+            .named(name)
+        })
+        .collect();
 
     let (seafloor, seafloor_geometry) = match &f.environment.seafloor {
         None => (Seafloor::None, None),
@@ -507,7 +513,7 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         sensors,
         track_obstacles_by_usbl,
         obstacles,
-        net_pen,
+        net_pens,
         seafloor,
         seafloor_geometry,
         mission,

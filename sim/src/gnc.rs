@@ -368,15 +368,16 @@ pub fn run_world(
             placement: o.motion.at(0.0),
         });
     }
-    // Net pen: a fixed collider (rebuilt as it deforms) and a planner net.
-    let mut net_state = None;
-    if let Some(pen) = &built.net_pen {
+    // Net pens, in file order: each a fixed collider (rebuilt as it deforms) and a
+    // planner net.
+    let mut nets: Vec<NetState> = Vec::with_capacity(built.net_pens.len());
+    for pen in &built.net_pens {
         let verts: Vec<Vec3> = pen.rest_vertices().iter().map(|p| v3(*p)).collect();
         let tris = pen.triangles().to_vec();
-        let net = Obstacle::net(verts.clone(), tris.clone())
-            .map_err(|e| setup("the net pen")(e.to_string()))?;
+        let net = Obstacle::net(verts, tris)
+            .map_err(|e| setup("the net pen")(format!("`{}`: {e}", pen.name)))?;
         let body = physics
-            .add_body("net", net.shape.clone(), net.pose, BodyKind::Fixed)
+            .add_body(&pen.name, net.shape.clone(), net.pose, BodyKind::Fixed)
             .map_err(|e| RunError::Physics(e.to_string()))?;
         let collider = physics
             .rapier
@@ -384,7 +385,12 @@ pub fn run_world(
             .get(body)
             .and_then(|b| b.colliders().first().copied());
         let id = built.planner_enabled.then(|| planner_obstacles.insert(net));
-        net_state = Some((id, collider, Vec::<[f64; 3]>::new()));
+        nets.push(NetState {
+            id,
+            collider,
+            vertices: Vec::new(),
+            target: 0,
+        });
     }
 
     // Band, guidance, control: the pilot (seaband-gnc), the same one the driver flies.
@@ -436,10 +442,10 @@ pub fn run_world(
 
     // Metrics.
     let mut targets: Vec<String> = built.obstacles.iter().map(|o| o.name.clone()).collect();
-    let net_target = built.net_pen.as_ref().map(|_| {
-        targets.push("net".into());
-        targets.len() - 1
-    });
+    for (net, pen) in nets.iter_mut().zip(&built.net_pens) {
+        targets.push(pen.name.clone());
+        net.target = targets.len() - 1;
+    }
     let seafloor_target = (!matches!(built.seafloor, Seafloor::None)).then(|| {
         targets.push("seafloor".into());
         targets.len() - 1
@@ -865,14 +871,8 @@ pub fn run_world(
                     thrusters.last(),
                     nav_sigma.map(|sd| (nav_eta, nav_nu, sd)),
                     planner_us,
-                    net_state.as_ref().map(|(_, _, v)| v),
-                    net_state
-                        .as_ref()
-                        .and_then(|(_, c, _)| c.and_then(|c| physics.rapier.colliders.get(c)))
-                        .map(|c| {
-                            let p = Vec3::new(truth.eta[0], truth.eta[1], truth.eta[2]);
-                            signed_distance(c.shared_shape(), c.position(), &p).abs()
-                        }),
+                    &nets,
+                    &physics,
                     built,
                 );
                 s.record(&snap);
@@ -911,14 +911,16 @@ pub fn run_world(
         }
         // The net deforms slowly next to the vehicle's time scales: its mesh is updated
         // once per simulated second (NET_UPDATE_S).
-        if let (Some(pen), Some((id, collider, verts))) = (&built.net_pen, net_state.as_mut())
-            && pen.deforming
-            && k % ((NET_UPDATE_S / dt).round().max(1.0) as u64) == 0
-        {
-            // The planner's net is replaced in place: its id, and the band's memory of its
-            // free side, stay (issue 10 §1.3).
-            let planner = (*id).map(|id| (&mut planner_obstacles, id));
-            pen.follow_water(&mut physics, *collider, planner, t, verts);
+        if k % ((NET_UPDATE_S / dt).round().max(1.0) as u64) == 0 {
+            for (pen, net) in built.net_pens.iter().zip(nets.iter_mut()) {
+                if !pen.deforming {
+                    continue;
+                }
+                // The planner's net is replaced in place: its id, and the band's memory
+                // of its free side, stay (issue 10 §1.3).
+                let planner = net.id.map(|id| (&mut planner_obstacles, id));
+                pen.follow_water(&mut physics, net.collider, planner, t, &mut net.vertices);
+            }
         }
         physics.step();
         for c in physics.drain_contact_events() {
@@ -961,12 +963,12 @@ pub fn run_world(
             }
         }
         // The net is a large mesh: its clearance is sampled at the GNC rate.
-        if let (Some(ti), Some((_, Some(collider), _))) = (net_target, net_state.as_ref())
-            && k % gnc_every == 0
-            && let Some(c) = physics.rapier.colliders.get(*collider)
-        {
-            let d = signed_distance(c.shared_shape(), c.position(), &p).abs();
-            metrics.clearance(ti, t_after, d);
+        if k % gnc_every == 0 {
+            for net in &nets {
+                if let Some(d) = net.clearance(&physics, &p) {
+                    metrics.clearance(net.target, t_after, d);
+                }
+            }
         }
         if let Some(ti) = seafloor_target
             && let Some(z_max) = built.seafloor.z_max(p.x, p.y)
@@ -1091,6 +1093,24 @@ fn metrics_clearance_now(physics: &PhysicsWorld, vid: VehicleId, obstacles: &[Si
         .fold(f64::INFINITY, f64::min)
 }
 
+/// A net pen in a run: its planner net, its Rapier collider, its last deformed vertices
+/// (empty until the first update) and its index among the metrics' clearance targets.
+struct NetState {
+    id: Option<ObstacleId>,
+    collider: Option<rapier3d_f64::prelude::ColliderHandle>,
+    vertices: Vec<[f64; 3]>,
+    target: usize,
+}
+
+impl NetState {
+    /// Unsigned distance (m) from `p` to the net's collider as it is now (a net has no
+    /// inside).
+    fn clearance(&self, physics: &PhysicsWorld, p: &Vec3) -> Option<f64> {
+        let c = physics.rapier.colliders.get(self.collider?)?;
+        Some(signed_distance(c.shared_shape(), c.position(), p).abs())
+    }
+}
+
 /// The fixed part of the scene for telemetry.
 pub fn scene_of(built: &BuiltWorld) -> Scene {
     let size = vehicle_box(&built.vehicle);
@@ -1103,9 +1123,9 @@ pub fn scene_of(built: &BuiltWorld) -> Scene {
             is_net: false,
         })
         .collect();
-    if let Some(pen) = &built.net_pen {
+    for pen in &built.net_pens {
         obstacles.push(SceneObstacle {
-            name: "net".into(),
+            name: pen.name.clone(),
             geometry: ShapeGeometry::Mesh {
                 vertices: pen.rest_vertices().to_vec(),
                 triangles: pen.triangles().to_vec(),
@@ -1122,7 +1142,7 @@ pub fn scene_of(built: &BuiltWorld) -> Scene {
         xs.push(p[0]);
         ys.push(p[1]);
     }
-    if let Some(pen) = &built.net_pen {
+    for pen in &built.net_pens {
         xs.extend([pen.center[0] - pen.radius, pen.center[0] + pen.radius]);
         ys.extend([pen.center[1] - pen.radius, pen.center[1] + pen.radius]);
     }
@@ -1172,8 +1192,8 @@ fn snapshot(
     thrust: &crate::thrusters::ThrustReport,
     estimate: Option<(Vector4<f64>, Vector4<f64>, seaband_autopilot::Vector12)>,
     planner_us: f64,
-    net_vertices: Option<&Vec<[f64; 3]>>,
-    net_clearance: Option<f64>,
+    nets: &[NetState],
+    physics: &PhysicsWorld,
     built: &BuiltWorld,
 ) -> Snapshot {
     let p = Vec3::new(truth.eta[0], truth.eta[1], truth.eta[2]);
@@ -1184,9 +1204,7 @@ fn snapshot(
             signed_distance(&o.shape, &pose, &p)
         })
         .collect();
-    if let Some(d) = net_clearance {
-        clearances.push(d);
-    }
+    clearances.extend(nets.iter().filter_map(|n| n.clearance(physics, &p)));
     let forces = band
         .map_or(&[][..], |b| b.forces())
         .iter()
@@ -1237,11 +1255,15 @@ fn snapshot(
                 position: o.placement.position,
                 rotation_xyzw: yaw_quat(o.placement.yaw),
             })
-            .chain(built.net_pen.iter().map(|_| TPose::at([0.0; 3])))
+            .chain(built.net_pens.iter().map(|_| TPose::at([0.0; 3])))
             .collect(),
-        net_vertices: net_vertices
-            .filter(|v| !v.is_empty())
-            .map(|v| ("net".to_string(), v.clone())),
+        net_vertices: built
+            .net_pens
+            .iter()
+            .zip(nets)
+            .filter(|(_, n)| !n.vertices.is_empty())
+            .map(|(pen, n)| (pen.name.clone(), n.vertices.clone()))
+            .collect(),
         u: Tracking {
             reference: reference.v_d.x,
             response: truth.nu[0],

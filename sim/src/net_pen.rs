@@ -45,6 +45,8 @@ pub fn wave_cutoff_depth(waves: &Waves) -> f64 {
 /// The net pen's geometry and deformation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NetPen {
+    /// Name in expectations, metrics and recordings (`net` unless the world names it).
+    pub name: String,
     /// Centre at the surface `[x, y]` (m).
     pub center: [f64; 2],
     /// Radius of the wall (m).
@@ -113,6 +115,7 @@ impl NetPen {
             triangles.push([last + j, last + (j + 1) % n, tip]);
         }
         Self {
+            name: "net".to_string(),
             center,
             radius,
             wall_depth,
@@ -122,6 +125,12 @@ impl NetPen {
             rest,
             triangles,
         }
+    }
+
+    /// The same pen named `name`.
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
     }
 
     /// Triangles (indices into the vertices), normals pointing out of the pen.

@@ -168,8 +168,9 @@ pub struct Snapshot {
     pub bubble_forces: Vec<BubbleForces>,
     /// Obstacle poses, same order as `Scene::obstacles`.
     pub obstacle_poses: Vec<Pose>,
-    /// Net pen mesh vertices if it deforms (same triangles as in the scene), world frame.
-    pub net_vertices: Option<(String, Vec<[f64; 3]>)>,
+    /// Mesh vertices of each deforming net pen that has been updated, by pen name (same
+    /// triangles as in the scene), world frame.
+    pub net_vertices: Vec<(String, Vec<[f64; 3]>)>,
     /// Surge, sway, heave speeds (m/s) and heading (rad): reference vs response.
     pub u: Tracking,
     /// Sway.

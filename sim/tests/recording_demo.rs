@@ -219,7 +219,7 @@ fn writes_a_demo_recording() {
             bubbles,
             bubble_forces: forces,
             obstacle_poses: OBSTACLES.iter().map(|&(c, _)| Pose::at(c)).collect(),
-            net_vertices: None,
+            net_vertices: Vec::new(),
             u: Tracking {
                 reference: u_ref,
                 response: u_ref + wobble,

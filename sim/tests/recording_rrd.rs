@@ -119,19 +119,22 @@ fn snapshot(k: usize) -> Snapshot {
             Pose::at([0.0, 0.0, 0.0]),
         ],
         // The net deforms from step 10 on.
-        net_vertices: (k >= 10).then(|| {
-            (
-                "net".to_string(),
-                vec![
-                    [0.0, 0.0, 0.0],
-                    [1.0, 0.0, 0.0],
-                    [1.0, 1.0, 0.0],
-                    [0.0, 1.0, 0.0],
-                    // Changes every second step: repeats are not logged again.
-                    [0.5, 0.5, 1.0 + 0.01 * (k / 2) as f64],
-                ],
-            )
-        }),
+        net_vertices: (k >= 10)
+            .then(|| {
+                (
+                    "net".to_string(),
+                    vec![
+                        [0.0, 0.0, 0.0],
+                        [1.0, 0.0, 0.0],
+                        [1.0, 1.0, 0.0],
+                        [0.0, 1.0, 0.0],
+                        // Changes every second step: repeats are not logged again.
+                        [0.5, 0.5, 1.0 + 0.01 * (k / 2) as f64],
+                    ],
+                )
+            })
+            .into_iter()
+            .collect(),
         u: Tracking {
             reference: 0.25,
             response: 0.2,

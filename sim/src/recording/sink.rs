@@ -702,12 +702,14 @@ impl RerunSink {
 
     fn log_obstacles(&mut self, snap: &Snapshot) {
         let rec = self.rec.clone();
-        if let Some((name, vertices)) = &snap.net_vertices
-            && let Some(entry) = self
+        for (name, vertices) in &snap.net_vertices {
+            let Some(entry) = self
                 .obstacles
                 .iter_mut()
                 .find(|o| o.is_net && o.name == *name)
-        {
+            else {
+                continue;
+            };
             if !entry.world_vertices {
                 // From now on the vertices are world coordinates: no pose.
                 put(

@@ -39,9 +39,13 @@ pub struct WorldFile {
     /// Obstacles.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
-    /// The net pen, if any.
+    /// The net pen, if any (`[net_pen]`, one pen named `net`).
     #[serde(default)]
     pub net_pen: Option<NetPenSection>,
+    /// Several net pens (`[[net_pens]]`); not together with `[net_pen]`. See
+    /// [`WorldFile::net_pens`] for their names.
+    #[serde(default)]
+    pub net_pens: Vec<NetPenSection>,
     /// Waypoints and how to visit them.
     pub mission: MissionSection,
     /// What must hold at the end of the run.
@@ -50,6 +54,33 @@ pub struct WorldFile {
     /// Faults injected during the run (issue 16), each from its `t_s` on.
     #[serde(default)]
     pub faults: Vec<FaultEntry>,
+}
+
+impl WorldFile {
+    /// Every net pen with its name and the field path of its table (`net_pen` or
+    /// `net_pens[i]`), in file order: `[net_pen]` (if any) first, then `[[net_pens]]`.
+    /// An unnamed pen is `net` if it is the first, else `net<k>` with `k` its 1-based
+    /// position (`net2`, `net3`, …). A file with both tables is rejected by the checks.
+    pub fn net_pens(&self) -> Vec<(String, String, &NetPenSection)> {
+        self.net_pen
+            .iter()
+            .map(|n| ("net_pen".to_string(), n))
+            .chain(
+                self.net_pens
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| (format!("net_pens[{i}]"), n)),
+            )
+            .enumerate()
+            .map(|(k, (field, n))| {
+                let name = n.name.clone().unwrap_or_else(|| match k {
+                    0 => "net".to_string(),
+                    _ => format!("net{}", k + 1),
+                });
+                (name, field, n)
+            })
+            .collect()
+    }
 }
 
 /// `[world]`: name and run settings.
@@ -387,10 +418,15 @@ pub enum MotionSection {
     },
 }
 
-/// `[net_pen]`: a flexible cylinder with a conic bottom (Sec. 5.1.1).
+/// `[net_pen]` or one of `[[net_pens]]`: a flexible cylinder with a conic bottom
+/// (Sec. 5.1.1).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetPenSection {
+    /// Name in expectations, metrics and recordings. Default `net` for `[net_pen]` and
+    /// the first of `[[net_pens]]`, then `net2`, `net3`, … by position.
+    #[serde(default)]
+    pub name: Option<String>,
     /// Centre of the pen at the surface `[x, y]` (m).
     pub center: [f64; 2],
     /// Diameter (m). The paper's pen is 50 m.

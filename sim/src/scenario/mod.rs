@@ -303,4 +303,65 @@ waypoints = [[5, 0, 2]]
             w.warnings
         );
     }
+
+    #[test]
+    fn several_net_pens_are_named_and_one_table_only() {
+        const PEN: &str =
+            "center = [0, 0]\ndiameter_m = 10\nwall_depth_m = 5\ncone_tip_depth_m = 8\n";
+        // `[net_pen]` is the pen `net`; expectations on `net` hold as before.
+        let one = format!(
+            "{MINIMAL}\n[net_pen]\n{PEN}\n[[expect]]\nkind = \"min_clearance\"\ntarget = \"net\"\nat_least_m = 1\n"
+        );
+        let w = parse(&one).unwrap();
+        let names: Vec<String> = w.file.net_pens().into_iter().map(|n| n.0).collect();
+        assert_eq!(names, ["net"]);
+        // `[[net_pens]]`: unnamed pens are `net`, `net2`, … by position; named ones keep
+        // their names, and each is an expectation target.
+        let many = format!(
+            "{MINIMAL}\n[[net_pens]]\n{PEN}\n[[net_pens]]\n{PEN}\n[[net_pens]]\nname = \"north\"\n{PEN}\n[[expect]]\nkind = \"min_clearance\"\ntarget = \"net2\"\nat_least_m = 1\n\n[[expect]]\nkind = \"min_clearance\"\ntarget = \"north\"\nat_least_m = 1\n"
+        );
+        let w = parse(&many).unwrap();
+        let pens = w.file.net_pens();
+        let names: Vec<&str> = pens.iter().map(|n| n.0.as_str()).collect();
+        assert_eq!(names, ["net", "net2", "north"]);
+        assert_eq!(pens[2].1, "net_pens[2]");
+        // An unknown pen name is an unknown target.
+        let unknown = many.replace("target = \"north\"", "target = \"net4\"");
+        let err = parse(&unknown).unwrap_err();
+        assert!(err.to_string().contains("net4"), "{err}");
+        // Both tables at once: refused, with a message that says what to do.
+        let both = format!("{MINIMAL}\n[net_pen]\n{PEN}\n[[net_pens]]\n{PEN}");
+        let err = parse(&both).unwrap_err();
+        let d = &err.diagnostics()[0];
+        assert!(
+            d.message
+                .contains("`[net_pen]` and `[[net_pens]]` cannot both be given"),
+            "{err}"
+        );
+        // Names are unique, and distinct from the obstacles'.
+        let twice = format!(
+            "{MINIMAL}\n[[net_pens]]\nname = \"a\"\n{PEN}\n[[net_pens]]\nname = \"a\"\n{PEN}"
+        );
+        let err = parse(&twice).unwrap_err();
+        assert_eq!(err.diagnostics()[0].field, "net_pens[1].name", "{err}");
+        let clash = format!(
+            "{MINIMAL}\n[[obstacles]]\nname = \"a\"\nposition = [50, 0, 2]\nshape = {{ kind = \"ball\", radius = 1 }}\n\n[[net_pens]]\nname = \"a\"\n{PEN}"
+        );
+        let err = parse(&clash).unwrap_err();
+        assert!(
+            err.to_string().contains("both a net pen and an obstacle"),
+            "{err}"
+        );
+        // Checks are located per pen.
+        let bad = format!(
+            "{MINIMAL}\n[[net_pens]]\n{PEN}\n[[net_pens]]\n{}",
+            PEN.replace("diameter_m = 10", "diameter_m = -1")
+        );
+        let err = parse(&bad).unwrap_err();
+        assert_eq!(
+            err.diagnostics()[0].field,
+            "net_pens[1].diameter_m",
+            "{err}"
+        );
+    }
 }

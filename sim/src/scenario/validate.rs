@@ -240,12 +240,41 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
         }
     }
 
-    if let Some(net) = &w.net_pen {
-        c.positive("net_pen.diameter_m", net.diameter_m, "m");
-        c.positive("net_pen.wall_depth_m", net.wall_depth_m, "m");
+    if w.net_pen.is_some() && !w.net_pens.is_empty() {
+        c.error(
+            "net_pens",
+            "`[net_pen]` and `[[net_pens]]` cannot both be given",
+            "use `[net_pen]` for one pen, or move it into `[[net_pens]]` (one table per pen)",
+        );
+    }
+    let mut pen_names = HashSet::new();
+    for (name, p, net) in w.net_pens() {
+        if !pen_names.insert(name.clone()) {
+            c.error(
+                &format!("{p}.name"),
+                format!("net pen name `{name}` is used twice"),
+                "net pen names must be unique (unnamed pens are `net`, `net2`, … by position)",
+            );
+        }
+        if matches!(name.as_str(), "seafloor" | "surface" | "any") || name.is_empty() {
+            c.error(
+                &format!("{p}.name"),
+                format!("`{name}` is not allowed as a net pen name"),
+                "`seafloor`, `surface` and `any` are reserved for expectations",
+            );
+        }
+        if names.contains(name.as_str()) {
+            c.error(
+                &format!("{p}.name"),
+                format!("`{name}` is both a net pen and an obstacle"),
+                "expectations refer to pens and obstacles by name: give them different names",
+            );
+        }
+        c.positive(&format!("{p}.diameter_m"), net.diameter_m, "m");
+        c.positive(&format!("{p}.wall_depth_m"), net.wall_depth_m, "m");
         if !(net.cone_tip_depth_m.is_finite() && net.cone_tip_depth_m > net.wall_depth_m) {
             c.error(
-                "net_pen.cone_tip_depth_m",
+                &format!("{p}.cone_tip_depth_m"),
                 format!(
                     "the cone tip ({} m) must be deeper than the wall ({} m)",
                     net.cone_tip_depth_m, net.wall_depth_m
@@ -256,10 +285,14 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
         if let Some(s) = net.segments
             && s < 8
         {
-            c.error("net_pen.segments", "at least 8 segments", "default 48");
+            c.error(
+                &format!("{p}.segments"),
+                "at least 8 segments",
+                "default 48",
+            );
         }
         if net.rings == Some(0) {
-            c.error("net_pen.rings", "at least 1 ring", "default 8");
+            c.error(&format!("{p}.rings"), "at least 1 ring", "default 8");
         }
     }
 
@@ -467,15 +500,14 @@ fn norm(v: [f64; 3]) -> f64 {
 
 fn is_target(w: &WorldFile, target: &str) -> bool {
     matches!(target, "seafloor" | "surface" | "any")
-        || (target == "net" && w.net_pen.is_some())
+        || w.net_pens().iter().any(|(name, _, _)| name == target)
         || w.obstacles.iter().any(|o| o.name == target)
 }
 
 fn targets_help(w: &WorldFile) -> String {
     let mut names: Vec<&str> = w.obstacles.iter().map(|o| o.name.as_str()).collect();
-    if w.net_pen.is_some() {
-        names.push("net");
-    }
+    let pens = w.net_pens();
+    names.extend(pens.iter().map(|(name, _, _)| name.as_str()));
     names.extend(["seafloor", "surface", "any"]);
     format!("known targets: {}", names.join(", "))
 }

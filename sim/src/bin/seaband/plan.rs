@@ -54,7 +54,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     for o in built.obstacles.iter().filter(|o| o.avoid) {
         obstacles.insert(o.planner_obstacle.clone());
     }
-    if let Some(pen) = &built.net_pen {
+    for pen in &built.net_pens {
         let v: Vec<Vec3> = pen
             .rest_vertices()
             .iter()
