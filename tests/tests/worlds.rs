@@ -229,7 +229,12 @@ fn without_the_fallback_the_stuck_worlds_are_reported_and_never_ok() {
     // its sibling with `fallback = false` (the paper's band alone) must be reported stuck
     // or blocked, never Ok, and must not reach the waypoint. 150 s is far beyond the stuck
     // detector's window; the full duration only repeats the same blocked updates.
-    for name in ["stuck-u-trap", "stuck-rope-wall", "stuck-under-keel"] {
+    for name in [
+        "stuck-u-trap",
+        "stuck-rope-wall",
+        "stuck-under-keel",
+        "stuck-two-net-pens",
+    ] {
         let path = seaband_tests::workspace().join(format!("worlds/{name}.toml"));
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("[planner]\n") && text.contains("\nduration_s = "));
