@@ -8,7 +8,7 @@ use seaband_autopilot::{
     HeadingReferenceParams, PiSlidingModeParams, VelocityReference, VelocityReferenceParams,
     unwrap_towards, wrap_angle,
 };
-use seaband_planner::global::{Fallback, FallbackParams, FallbackReport};
+use seaband_planner::global::{Fallback, FallbackParams, FallbackReport, cold_start};
 use seaband_planner::guidance::guidance;
 use seaband_planner::{
     Band, BandError, BandParams, BandStatus, GuidanceOutput, GuidanceParams, ObstacleSet,
@@ -296,6 +296,50 @@ impl Pilot {
         Ok(())
     }
 
+    /// Like [`Pilot::set_mission`], but the band starts from the cold start of issue 13 §3
+    /// ([`cold_start()`]) on the obstacles and seafloor given, when the rule allows it.
+    ///
+    /// **Rule.** The cold start is used only when the pilot has a fallback and it is
+    /// enabled (`FallbackParams::enabled`; a pilot configured for the paper's band alone
+    /// keeps Algorithm 1's straight start, line 3). Each leg then starts from a path the
+    /// global search found within `cold_start_work` (or straight, when the straight leg
+    /// clears or the search gives up), with bubbles along it ([`Band::from_paths`]), and
+    /// the fallback begins with the first leg's path as its last reseed
+    /// ([`Fallback::begin`]), so a band that the paper's relaxation pushes back into
+    /// collision right away is held on it. Returns whether the cold start was used.
+    pub fn set_mission_cold(
+        &mut self,
+        position: Vec3,
+        heading: f64,
+        waypoints: &[Vec3],
+        obstacles: &ObstacleSet,
+        seafloor: &Seafloor,
+    ) -> Result<bool, PilotError> {
+        let Some(params) = self.config.fallback.clone().filter(|p| p.enabled) else {
+            self.set_mission(position, heading, waypoints)?;
+            return Ok(false);
+        };
+        self.band = None;
+        self.done = false;
+        let mut fallback = Fallback::new(params.clone()).map_err(|source| PilotError::Params {
+            what: "the global fallback",
+            source,
+        })?;
+        let cold = cold_start(
+            self.config.band.clone(),
+            &params,
+            position,
+            waypoints,
+            obstacles,
+            seafloor,
+        )?;
+        fallback.begin(&cold);
+        self.fallback = Some(fallback);
+        self.band = Some(cold.band);
+        self.start_heading(heading);
+        Ok(true)
+    }
+
     fn start_heading(&mut self, heading: f64) {
         if self.heading_reference.is_none() {
             self.heading_reference =
@@ -510,6 +554,7 @@ impl Pilot {
 mod tests {
     use super::*;
     use seaband_autopilot::{AccelerationSource, GstaParams};
+    use seaband_planner::Obstacle;
 
     fn config(controller: ControllerConfig) -> PilotConfig {
         PilotConfig {
@@ -531,6 +576,62 @@ mod tests {
             eta: Vector4::new(p.x, p.y, p.z, psi),
             nu: Vector4::zeros(),
         }
+    }
+
+    /// A wall across the route, from the surface to the seafloor, with the way round at one
+    /// end: the straight start is in collision, the cold start is not; and the paper's band
+    /// alone (`enabled = false`) keeps the straight start.
+    #[test]
+    fn the_cold_start_is_used_only_with_an_enabled_fallback() {
+        let start = Vec3::new(0.0, 0.0, 5.0);
+        let goal = Vec3::new(20.0, 0.0, 5.0);
+        let mut set = ObstacleSet::new();
+        set.insert(Obstacle::cuboid(
+            Vec3::new(10.0, 2.0, 10.0),
+            Vec3::new(0.5, 6.0, 10.0),
+            0.0,
+        ));
+        let floor = Seafloor::Flat { depth: 20.0 };
+        let mut cold = pilot(ControllerConfig::None);
+        assert!(
+            cold.set_mission_cold(start, 0.0, &[goal], &set, &floor)
+                .unwrap()
+        );
+        let band = cold.band().unwrap();
+        let clear = band
+            .bubbles()
+            .iter()
+            .all(|b| set.iter().all(|(_, o)| o.distance(&b.center) > 0.0));
+        assert!(clear, "the cold-started band must go round the wall");
+        // Round its southern end (the wall spans y ∈ [−4, 8] m, surface to seafloor).
+        assert!(band.bubbles().iter().any(|b| b.center.y < -4.0));
+        assert_eq!(band.remaining_waypoints(), &[goal]);
+
+        let mut straight = pilot(ControllerConfig::None);
+        straight.set_mission(start, 0.0, &[goal]).unwrap();
+        let mut alone_config = config(ControllerConfig::None);
+        alone_config.fallback.as_mut().unwrap().enabled = false;
+        let mut alone = Pilot::new(alone_config, &seaband_vehicles::builtin::argus_mini()).unwrap();
+        assert!(
+            !alone
+                .set_mission_cold(start, 0.0, &[goal], &set, &floor)
+                .unwrap()
+        );
+        let centres = |p: &Pilot| -> Vec<Vec3> {
+            p.band()
+                .unwrap()
+                .bubbles()
+                .iter()
+                .map(|b| b.center)
+                .collect()
+        };
+        assert_eq!(centres(&alone), centres(&straight));
+        // The straight leg crosses the wall (at x = 10 m); the cold start's does not.
+        assert!(
+            set.iter()
+                .all(|(_, o)| o.distance(&Vec3::new(10.0, 0.0, 5.0)) <= 0.0)
+        );
+        assert_ne!(centres(&cold), centres(&straight));
     }
 
     #[test]

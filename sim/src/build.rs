@@ -102,6 +102,9 @@ pub struct BuiltWorld {
     /// The global fallback (`[planner] fallback`; `enabled = false` keeps the paper's band
     /// alone, with the stuck detector still reporting).
     pub fallback: FallbackParams,
+    /// Whether the band starts from the cold start of issue 13 §3 (`[planner] cold_start`;
+    /// used only with the fallback enabled, see `seaband_gnc::Pilot::set_mission_cold`).
+    pub cold_start: bool,
     /// Guidance parameters.
     pub guidance: GuidanceParams,
     /// Controller.
@@ -506,6 +509,10 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
             enabled: f.planner.fallback.unwrap_or(true),
             ..FallbackParams::default()
         },
+        cold_start: f
+            .planner
+            .cold_start
+            .unwrap_or(crate::scenario::COLD_START_DEFAULT),
         guidance,
         controller,
         estimator,

@@ -398,9 +398,24 @@ pub fn run_world(
     let models = nominal_models(built)?;
     let mut pilot = Pilot::new(pilot_config(built), &models.controller).map_err(pilot_error)?;
     let waypoints: Vec<Vec3> = built.mission.iter().map(|p| v3(*p)).collect();
-    pilot
-        .set_mission(v3(built.start), built.start_heading, &waypoints)
-        .map_err(pilot_error)?;
+    if built.cold_start {
+        // Issue 13 §3: the band starts along global paths on the geometry the planner
+        // sees now (the rule is the pilot's: only with an enabled fallback, which the
+        // loop gives it only with the planner on).
+        pilot
+            .set_mission_cold(
+                v3(built.start),
+                built.start_heading,
+                &waypoints,
+                &planner_obstacles,
+                &built.seafloor,
+            )
+            .map_err(pilot_error)?;
+    } else {
+        pilot
+            .set_mission(v3(built.start), built.start_heading, &waypoints)
+            .map_err(pilot_error)?;
+    }
     let open_loop = match &built.controller {
         ControllerChoice::OpenLoop(s) => Some(s),
         _ => None,

@@ -163,10 +163,20 @@ pub struct PlannerSection {
     /// paper's band alone (the stuck detector still reports). Default `true`.
     #[serde(default)]
     pub fallback: Option<bool>,
+    /// Start the band from the cold start of issue 13 §3 (a global path per leg, with
+    /// bubbles along it) instead of the straight line; only with the fallback on. See
+    /// `seaband_gnc::Pilot::set_mission_cold`. Default [`COLD_START_DEFAULT`].
+    #[serde(default)]
+    pub cold_start: Option<bool>,
     /// Field overrides of the preset.
     #[serde(flatten)]
     pub overrides: toml::Table,
 }
+
+/// `[planner] cold_start` when the file does not say: off. Turned on in every shipped
+/// world it made one fail (`fault-thruster-dead`) and three slower, against three faster
+/// (ARCHITECTURE.md, "Pilot API").
+pub const COLD_START_DEFAULT: bool = false;
 
 /// A section made of a `preset` name plus overrides of its fields.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
