@@ -86,7 +86,7 @@ pub struct TrackingMetric {
 /// The smallest clearance to one target.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ClearanceMetric {
-    /// Obstacle name, `net`, `seafloor` or `surface`.
+    /// Obstacle name, net pen name (`net` for `[net_pen]`), `seafloor` or `surface`.
     pub target: String,
     /// Smallest clearance over the run (m); negative means penetration.
     pub min_m: f64,

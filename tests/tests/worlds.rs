@@ -261,3 +261,67 @@ fn without_the_fallback_the_stuck_worlds_are_reported_and_never_ok() {
         );
     }
 }
+
+/// `stuck-u-trap` edited: `[planner]` gets `extra` and the run lasts `duration_s`.
+fn u_trap_run(extra: &str, duration_s: f64) -> seaband_sim::metrics::RunMetrics {
+    let path = seaband_tests::workspace().join("worlds/stuck-u-trap.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let duration = text
+        .lines()
+        .find(|l| l.starts_with("duration_s = "))
+        .unwrap()
+        .to_string();
+    let edited = text
+        .replacen("[planner]\n", &format!("[planner]\n{extra}\n"), 1)
+        .replacen(&duration, &format!("duration_s = {duration_s}"), 1);
+    let world =
+        seaband_sim::scenario::parse_world(&edited, &path).unwrap_or_else(|e| panic!("{e}"));
+    let built = build(&world).unwrap();
+    run_world(&world, &built, &RunOptions::default(), None, None, None)
+        .unwrap()
+        .metrics
+}
+
+#[test]
+fn the_cold_start_starts_the_u_trap_on_a_clear_band() {
+    // Issue 13 §3, `[planner] cold_start = true`: the band starts along the global path out
+    // of the trap, so it is never Blocked and nothing has to be reseeded; from the straight
+    // line (the default) the band is Blocked at the start and the fallback reseeds it.
+    // 30 s covers the start (the straight band is stuck within 3 s).
+    let cold = u_trap_run("cold_start = true", 30.0);
+    let p = &cold.planner;
+    assert_eq!(p.blocked, 0, "{p:?}");
+    assert_eq!(p.stuck + p.reseeds + p.held, 0, "{p:?}");
+    let straight = u_trap_run("", 30.0);
+    let p = &straight.planner;
+    assert!(p.blocked > 0 && p.reseeds >= 1, "{p:?}");
+    // With the fallback off the rule keeps the paper's straight start, cold start or not.
+    let alone = u_trap_run("fallback = false\ncold_start = true", 30.0);
+    assert!(alone.planner.blocked > 0, "{:?}", alone.planner);
+    assert_eq!(alone.planner.ok, 0, "{:?}", alone.planner);
+}
+
+#[test]
+fn each_net_pen_is_its_own_target() {
+    // Issue 13 §5 worlds format: `[[net_pens]]` named `west_pen` and `east_pen` each get a
+    // clearance of their own, and no pen is called `net`.
+    let path = seaband_tests::workspace().join("worlds/stuck-two-net-pens.toml");
+    let text =
+        std::fs::read_to_string(&path)
+            .unwrap()
+            .replacen("duration_s = 600", "duration_s = 20", 1);
+    let world = seaband_sim::scenario::parse_world(&text, &path).unwrap_or_else(|e| panic!("{e}"));
+    let built = build(&world).unwrap();
+    let names: Vec<&str> = built.net_pens.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["west_pen", "east_pen"]);
+    let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+    let m = &out.metrics;
+    let west = m.clearance("west_pen").expect("a clearance to west_pen");
+    let east = m.clearance("east_pen").expect("a clearance to east_pen");
+    assert!(m.clearance("net").is_none());
+    // At the start the vehicle is 25 m west of the corner, about 17 m from either net; the
+    // pens are mirror images about y = 0, so the two clearances agree to the current's
+    // (eastward) sweep of the nets.
+    assert!(west.min_m > 5.0 && east.min_m > 5.0, "{west:?} {east:?}");
+    assert!((west.min_m - east.min_m).abs() < 1.0, "{west:?} {east:?}");
+}
