@@ -13,6 +13,9 @@
 //!   step: [`Pilot::plan`] (band, fallback, guidance, the heading rule) then
 //!   [`Pilot::control`] (reference models, controller). A vehicle with a failsafe between
 //!   the two (the driver holds on a stale fix or a blocked band) calls the halves itself.
+//!   A mission starts with [`Pilot::set_mission`] (the band from the straight line,
+//!   Algorithm 1 line 3) or [`Pilot::set_mission_cold`] (the band along the global paths of
+//!   `seaband_planner::global::cold_start`, issue 13 §3, when the fallback is enabled).
 //! * The rules the simulator and the driver used to decide separately are decided in
 //!   [`Pilot`], once: the heading hold ([`HEADING_HOLD_HORIZONTAL_M`]), where ν̇ comes from
 //!   (the vehicle's own velocity estimates), what a controller fault gives (zero force).
