@@ -103,6 +103,9 @@ pub struct BuiltWorld {
     /// The global fallback (`[planner] fallback`; `enabled = false` keeps the paper's band
     /// alone, with the stuck detector still reporting).
     pub fallback: FallbackParams,
+    /// Whether the band starts from the cold start of issue 13 §3 (`[planner] cold_start`;
+    /// used only with the fallback enabled, see `seaband_gnc::Pilot::set_mission_cold`).
+    pub cold_start: bool,
     /// Guidance parameters.
     pub guidance: GuidanceParams,
     /// Controller.
@@ -118,8 +121,9 @@ pub struct BuiltWorld {
     pub track_obstacles_by_usbl: bool,
     /// Obstacles.
     pub obstacles: Vec<BuiltObstacle>,
-    /// Net pen.
-    pub net_pen: Option<NetPen>,
+    /// Net pens (`[net_pen]` or `[[net_pens]]`), in file order, each with its name
+    /// ([`NetPen::name`]).
+    pub net_pens: Vec<NetPen>,
     /// Seafloor for the planner.
     pub seafloor: Seafloor,
     /// Seafloor for the recording.
@@ -397,18 +401,23 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         }
     }
 
-    let net_pen = f.net_pen.as_ref().map(|n| {
-        NetPen::new(
-            n.center,
-            n.diameter_m,
-            n.wall_depth_m,
-            n.cone_tip_depth_m,
-            n.segments.unwrap_or(48),
-            n.rings.unwrap_or(8),
-            n.deflection_m_per_m2s2.unwrap_or(50.0),
-            n.deforming.unwrap_or(true),
-        )
-    });
+    let net_pens = f
+        .net_pens()
+        .into_iter()
+        .map(|(name, _, n)| {
+            NetPen::new(
+                n.center,
+                n.diameter_m,
+                n.wall_depth_m,
+                n.cone_tip_depth_m,
+                n.segments.unwrap_or(48),
+                n.rings.unwrap_or(8),
+                n.deflection_m_per_m2s2.unwrap_or(50.0),
+                n.deforming.unwrap_or(true),
+            )
+            .named(name)
+        })
+        .collect();
 
     let (seafloor, seafloor_geometry) = match &f.environment.seafloor {
         None => (Seafloor::None, None),
@@ -518,6 +527,10 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
             enabled: f.planner.fallback.unwrap_or(true),
             ..FallbackParams::default()
         },
+        cold_start: f
+            .planner
+            .cold_start
+            .unwrap_or(crate::scenario::COLD_START_DEFAULT),
         guidance,
         controller,
         estimator,
@@ -525,7 +538,7 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         sensors,
         track_obstacles_by_usbl,
         obstacles,
-        net_pen,
+        net_pens,
         seafloor,
         seafloor_geometry,
         mission,

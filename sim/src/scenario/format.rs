@@ -39,9 +39,13 @@ pub struct WorldFile {
     /// Obstacles.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
-    /// The net pen, if any.
+    /// The net pen, if any (`[net_pen]`, one pen named `net`).
     #[serde(default)]
     pub net_pen: Option<NetPenSection>,
+    /// Several net pens (`[[net_pens]]`); not together with `[net_pen]`. See
+    /// [`WorldFile::net_pens`] for their names.
+    #[serde(default)]
+    pub net_pens: Vec<NetPenSection>,
     /// Waypoints and how to visit them.
     pub mission: MissionSection,
     /// What must hold at the end of the run.
@@ -50,6 +54,33 @@ pub struct WorldFile {
     /// Faults injected during the run (issue 16), each from its `t_s` on.
     #[serde(default)]
     pub faults: Vec<FaultEntry>,
+}
+
+impl WorldFile {
+    /// Every net pen with its name and the field path of its table (`net_pen` or
+    /// `net_pens[i]`), in file order: `[net_pen]` (if any) first, then `[[net_pens]]`.
+    /// An unnamed pen is `net` if it is the first, else `net<k>` with `k` its 1-based
+    /// position (`net2`, `net3`, …). A file with both tables is rejected by the checks.
+    pub fn net_pens(&self) -> Vec<(String, String, &NetPenSection)> {
+        self.net_pen
+            .iter()
+            .map(|n| ("net_pen".to_string(), n))
+            .chain(
+                self.net_pens
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| (format!("net_pens[{i}]"), n)),
+            )
+            .enumerate()
+            .map(|(k, (field, n))| {
+                let name = n.name.clone().unwrap_or_else(|| match k {
+                    0 => "net".to_string(),
+                    _ => format!("net{}", k + 1),
+                });
+                (name, field, n)
+            })
+            .collect()
+    }
 }
 
 /// `[world]`: name and run settings.
@@ -139,10 +170,20 @@ pub struct PlannerSection {
     /// (true obstacle states; the USBL tracker gives none), else `static`.
     #[serde(default)]
     pub obstacle_motion: Option<String>,
+    /// Start the band from the cold start of issue 13 §3 (a global path per leg, with
+    /// bubbles along it) instead of the straight line; only with the fallback on. See
+    /// `seaband_gnc::Pilot::set_mission_cold`. Default [`COLD_START_DEFAULT`].
+    #[serde(default)]
+    pub cold_start: Option<bool>,
     /// Field overrides of the preset.
     #[serde(flatten)]
     pub overrides: toml::Table,
 }
+
+/// `[planner] cold_start` when the file does not say: off. Turned on in every shipped
+/// world it made one fail (`fault-thruster-dead`) and three slower, against three faster
+/// (ARCHITECTURE.md, "Pilot API").
+pub const COLD_START_DEFAULT: bool = false;
 
 /// A section made of a `preset` name plus overrides of its fields.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
@@ -394,10 +435,15 @@ pub enum MotionSection {
     },
 }
 
-/// `[net_pen]`: a flexible cylinder with a conic bottom (Sec. 5.1.1).
+/// `[net_pen]` or one of `[[net_pens]]`: a flexible cylinder with a conic bottom
+/// (Sec. 5.1.1).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetPenSection {
+    /// Name in expectations, metrics and recordings. Default `net` for `[net_pen]` and
+    /// the first of `[[net_pens]]`, then `net2`, `net3`, … by position.
+    #[serde(default)]
+    pub name: Option<String>,
     /// Centre of the pen at the surface `[x, y]` (m).
     pub center: [f64; 2],
     /// Diameter (m). The paper's pen is 50 m.
