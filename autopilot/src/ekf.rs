@@ -41,9 +41,46 @@
 //! (10.83 for one channel, 13.82 for USBL's two, 16.27 for the DVL's three),
 //! so a correct measurement is rejected once in a thousand. After
 //! [`GateParams::max_consecutive_rejections`] rejections in a row of the same
-//! group the next one is accepted regardless, so a filter that has drifted
-//! (e.g. after a long outage with an over-confident `P`) cannot lock itself
-//! out.
+//! group the next one is accepted regardless of its NIS, so a filter that has
+//! drifted (e.g. after a long outage with an over-confident `P`) cannot lock
+//! itself out.
+//!
+//! **USBL consensus** (issue 16). The NIS gate cannot reject a USBL outlier
+//! of a few metres under the paper's tuning: `S = H P Hᵀ + R ⪰ R = 3 I m²`,
+//! so the 99.9 % gate accepts every innovation shorter than
+//! `√(13.82 · 3) = 6.4 m` even with `P = 0`, and once the DVL is lost the
+//! Sec. 6.2 `Q` grows `P_xx` by several m² between fixes (the gate then
+//! passes 10 m and more). By its own covariance the filter cannot tell a 5 m
+//! outlier from a true 5 m error; and the old rule (accept the 4th fix after
+//! 3 rejections) let an outlier burst in at will. What tells them apart is
+//! the fixes themselves: a real position jump, or a filter that drifted
+//! during an outage, gives fixes that agree *with each other*; outliers
+//! (acoustic multipath, fish) scatter. So a USBL fix is fused only if it
+//! agrees with at least [`UsblConsensus::min_agreeing`] (3) of the last
+//! [`UsblConsensus::window`] (4) fixes, fused or rejected, that also agree
+//! with each other. Two fixes agree when, each carried forward by the
+//! estimate's dead-reckoned displacement since it was taken (the
+//! predictions only, not the corrections), they lie within
+//! `tolerance_m + drift_m_per_s · Δt` (2 m + 0.05 m/s × the time between
+//! them). The tolerance comes from the sensor's precision (0.5 m per axis for
+//! the Micro-Ranger 2 class, not the tuning `R`: two fixes then differ by
+//! more than 2 m with probability 2 %), the drift is the dead-reckoning error
+//! allowed between fixes. While fewer than `min_agreeing` fixes are known
+//! (start, [`Ekf::reset`]) fixes are not held back. The NIS gate still
+//! applies; after `max_consecutive_rejections` a consistent fix is fused
+//! whatever its NIS, an inconsistent one never. Consequences: a genuine
+//! jump, or the first fixes after a long outage, are fused from the fourth
+//! consistent fix on (the first three are held); one isolated outlier, or
+//! up to three, are never fused; a burst of outliers gets in only when four
+//! in a row fall within the agreement distance of each other. 5 m outliers
+//! lie on a circle around the truth, so that happens: in 7 of 200 simulated
+//! bursts of ten (test `a_burst_of_random_outliers_does_not_capture_*`),
+//! each time moving the estimate by at most the outlier's size, until the
+//! good fixes re-acquire it four fixes later. A larger window or a smaller
+//! `min_agreeing` lets more bursts in (2 of 4: 70 of 200), a tighter
+//! tolerance holds good fixes back. This test is seaband's, not the paper's;
+//! the paper names "sophisticated outlier detection modules" as future work
+//! (Sec. 7).
 //!
 //! **Out-of-sequence measurements** (issue 10 §1.10). Each measurement is
 //! fused at the time it was taken ([`Ekf::update_at`]), not when it arrives:
@@ -106,8 +143,84 @@ pub struct GateParams {
     /// Gyro yaw rate (1 dof). Default `10.83`.
     pub gyro: f64,
     /// After this many consecutive rejections of a group, accept the next
-    /// one regardless (0 disables gating). Default `3`.
+    /// one regardless (0 disables gating); for USBL only if the fix also
+    /// passes [`GateParams::usbl_consensus`]. Default `3`.
     pub max_consecutive_rejections: u32,
+    /// The USBL consensus test (module docs, *Gating*). Default
+    /// [`UsblConsensus::default`].
+    pub usbl_consensus: UsblConsensus,
+}
+
+/// The USBL consensus test: a fix is fused only if it agrees with at least
+/// [`Self::min_agreeing`] of the last [`Self::window`] fixes (fused or not)
+/// that also agree with each other, each carried forward to the new fix's time by the filter's dead-reckoned
+/// displacement (module docs, *Gating*).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UsblConsensus {
+    /// Earlier fixes compared with (−), at most [`USBL_CONSENSUS_MAX_WINDOW`].
+    /// Default `4`.
+    pub window: usize,
+    /// Earlier fixes that must agree with the new one and with each other
+    /// (−); `0` disables the test. Default `3`.
+    pub min_agreeing: usize,
+    /// Agreement distance between two fixes taken at the same time (m):
+    /// about four standard deviations of the difference of two fixes of the
+    /// Micro-Ranger 2 class (0.5 m per axis). Default `2.0`.
+    pub tolerance_m: f64,
+    /// Growth of the agreement distance with the time between the fixes
+    /// (m/s): the dead-reckoning drift allowed between fixes. Default `0.05`.
+    pub drift_m_per_s: f64,
+}
+
+/// Largest [`UsblConsensus::window`].
+pub const USBL_CONSENSUS_MAX_WINDOW: usize = 8;
+
+impl Default for UsblConsensus {
+    fn default() -> Self {
+        Self {
+            window: 4,
+            min_agreeing: 3,
+            tolerance_m: 2.0,
+            drift_m_per_s: 0.05,
+        }
+    }
+}
+
+impl UsblConsensus {
+    /// The test switched off (every fix that passes the NIS gate is fused,
+    /// and after [`GateParams::max_consecutive_rejections`] every fix).
+    pub fn disabled() -> Self {
+        Self {
+            min_agreeing: 0,
+            ..Self::default()
+        }
+    }
+}
+
+/// The last USBL fixes, for [`UsblConsensus`]: fixed size, no allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct FixRing {
+    /// `(t, z, dead-reckoned displacement at t)`, oldest overwritten first.
+    fixes: [(f64, [f64; 2], [f64; 2]); USBL_CONSENSUS_MAX_WINDOW],
+    len: usize,
+    next: usize,
+}
+
+impl FixRing {
+    fn push(&mut self, window: usize, fix: (f64, [f64; 2], [f64; 2])) {
+        let w = window.clamp(1, USBL_CONSENSUS_MAX_WINDOW);
+        if self.len > w {
+            // The window shrank: keep the newest `w`.
+            self.len = w;
+        }
+        self.fixes[self.next % w] = fix;
+        self.next = (self.next + 1) % w;
+        self.len = (self.len + 1).min(w);
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &(f64, [f64; 2], [f64; 2])> {
+        self.fixes.iter().take(self.len)
+    }
 }
 
 impl Default for GateParams {
@@ -119,6 +232,7 @@ impl Default for GateParams {
             dvl: 16.27,
             gyro: 10.83,
             max_consecutive_rejections: 3,
+            usbl_consensus: UsblConsensus::default(),
         }
     }
 }
@@ -249,6 +363,23 @@ impl EkfParams {
             "EkfParams.gate",
             &[g.usbl, g.depth, g.heading, g.dvl, g.gyro],
         )?;
+        let c = g.usbl_consensus;
+        check_non_negative(
+            "EkfParams.gate.usbl_consensus",
+            &[c.tolerance_m, c.drift_m_per_s],
+        )?;
+        if c.min_agreeing > 0 && !(1..=USBL_CONSENSUS_MAX_WINDOW).contains(&c.window) {
+            return Err(AutopilotError::InvalidParameter {
+                field: "EkfParams.gate.usbl_consensus.window",
+                reason: "must be in 1..=8".into(),
+            });
+        }
+        if c.min_agreeing > c.window {
+            return Err(AutopilotError::InvalidParameter {
+                field: "EkfParams.gate.usbl_consensus.min_agreeing",
+                reason: "must be <= window".into(),
+            });
+        }
         check_non_negative(
             "EkfParams.history.max_latency_s",
             &[self.history.max_latency_s],
@@ -435,6 +566,16 @@ struct Snapshot {
     x: Vector12,
     p: Matrix12,
     rejections: [u32; 5],
+    nav: NavMemory,
+}
+
+/// What the USBL consensus test remembers: the prediction-only clock and
+/// horizontal displacement of the estimate, and the last fixes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct NavMemory {
+    clock_s: f64,
+    dr_xy: [f64; 2],
+    fixes: FixRing,
 }
 
 /// One prediction step of the history: the state at its start `t0_s`
@@ -459,6 +600,7 @@ pub struct Ekf {
     x: Vector12,
     p: Matrix12,
     rejections: [u32; 5],
+    nav: NavMemory,
     /// The filter's time (s): the sum of the predictions since the (re)start.
     time_s: f64,
     /// Oldest first; the last one is the open step at `time_s`. Empty when
@@ -485,6 +627,7 @@ impl Ekf {
             x: Vector12::zeros(),
             p: p0,
             rejections: [0; 5],
+            nav: NavMemory::default(),
             time_s: 0.0,
             history: VecDeque::with_capacity(if h.enabled() { h.max_steps + 1 } else { 0 }),
         };
@@ -497,6 +640,7 @@ impl Ekf {
             x: self.x,
             p: self.p,
             rejections: self.rejections,
+            nav: self.nav,
         }
     }
 
@@ -504,6 +648,7 @@ impl Ekf {
         self.x = s.x;
         self.p = s.p;
         self.rejections = s.rejections;
+        self.nav = s.nav;
     }
 
     /// Clears the history and opens a step at the current time and state.
@@ -620,6 +765,7 @@ impl Ekf {
         let s = self.params.initial_std;
         self.p = Matrix12::from_diagonal(&s.component_mul(&s));
         self.rejections = [0; 5];
+        self.nav = NavMemory::default();
         self.restart_history();
         Ok(())
     }
@@ -735,7 +881,51 @@ impl Ekf {
                 reason: "prediction diverged; filter left unchanged".into(),
             });
         }
+        self.nav.clock_s += dt;
+        self.nav.dr_xy[0] += self.x[0] - x0[0];
+        self.nav.dr_xy[1] += self.x[1] - x0[1];
         Ok(())
+    }
+
+    /// The USBL consensus test (module docs, *Gating*) for a fix `z` taken
+    /// now; records the fix. `true` if it agrees with enough earlier fixes
+    /// (or the test is off, or fewer earlier fixes are known than needed).
+    fn usbl_consensus(&mut self, z: [f64; 2]) -> bool {
+        let c = self.params.gate.usbl_consensus;
+        let nav = self.nav;
+        // Two fixes agree if, each carried forward by the dead-reckoned
+        // displacement since it was taken, they are close.
+        let agree = |a: &(f64, [f64; 2], [f64; 2]), b: &(f64, [f64; 2], [f64; 2])| {
+            let dx = (a.1[0] - a.2[0]) - (b.1[0] - b.2[0]);
+            let dy = (a.1[1] - a.2[1]) - (b.1[1] - b.2[1]);
+            let d_max = c.tolerance_m + c.drift_m_per_s * (a.0 - b.0).abs();
+            dx * dx + dy * dy <= d_max * d_max
+        };
+        let new_fix = (nav.clock_s, z, nav.dr_xy);
+        let mut agreeing = [new_fix; USBL_CONSENSUS_MAX_WINDOW];
+        let mut n = 0;
+        for f in nav.fixes.iter().filter(|f| agree(&new_fix, f)) {
+            agreeing[n] = *f;
+            n += 1;
+        }
+        // `min_agreeing` of them that also agree with each other (at most
+        // 2⁸ subsets).
+        let consistent = c.min_agreeing == 0
+            || nav.fixes.len < c.min_agreeing
+            || (n >= c.min_agreeing
+                && (0u32..(1 << n)).any(|mask| {
+                    mask.count_ones() as usize >= c.min_agreeing
+                        && (0..n).all(|i| {
+                            mask & (1 << i) == 0
+                                || (i + 1..n).all(|j| {
+                                    mask & (1 << j) == 0 || agree(&agreeing[i], &agreeing[j])
+                                })
+                        })
+                }));
+        if c.min_agreeing > 0 {
+            self.nav.fixes.push(c.window, new_fix);
+        }
+        consistent
     }
 
     /// Measurement update with whichever channels arrived, all taken now
@@ -901,8 +1091,10 @@ impl Ekf {
         out.nis[group.index()] = Some(nis);
         let k_idx = group.index();
         let max_rej = self.params.gate.max_consecutive_rejections;
-        if max_rej > 0 && nis > threshold && self.rejections[k_idx] < max_rej {
-            self.rejections[k_idx] += 1;
+        let consistent = group != Group::Usbl || self.usbl_consensus([z[0], z[1]]);
+        let nis_rejects = nis > threshold && self.rejections[k_idx] < max_rej;
+        if max_rej > 0 && (nis_rejects || !consistent) {
+            self.rejections[k_idx] = self.rejections[k_idx].saturating_add(1);
             out.gated.set(group);
             return;
         }
@@ -1151,6 +1343,11 @@ mod tests {
             ),
             (13.82, 10.83, 10.83, 16.27, 10.83, 3)
         );
+        let c = g.usbl_consensus;
+        assert_eq!(
+            (c.window, c.min_agreeing, c.tolerance_m, c.drift_m_per_s),
+            (4, 3, 2.0, 0.05)
+        );
         // G = E Q Eᵀ
         assert_eq!(p.process_noise_density()[4], 12.0);
         let h = HistoryParams::default();
@@ -1160,6 +1357,146 @@ mod tests {
             (2.0, 64, 4)
         );
         assert!(!HistoryParams::disabled().enabled());
+    }
+
+    /// A small deterministic generator for the tests (xorshift64*).
+    struct TestRng(u64);
+
+    impl TestRng {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn normal(&mut self) -> f64 {
+            let (a, b) = (self.uniform().max(1e-300), self.uniform());
+            math::sqrt(-2.0 * a.ln()) * (core::f64::consts::TAU * b).cos()
+        }
+    }
+
+    /// A vehicle at rest at `truth` (m) without a DVL, as after the DVL loss of
+    /// `worlds/fault-dvl-usbl.toml`: depth, compass and gyro at 10 Hz, a USBL fix
+    /// every 3 s with 0.5 m noise; `fix(k)` may replace fix `k` (returns the fix
+    /// to deliver, `None` for none). Returns the largest horizontal error after
+    /// `from_fix` and the errors just after each fix.
+    fn run_fixes(
+        ekf: &mut Ekf,
+        rng: &mut TestRng,
+        truth: [f64; 2],
+        fixes: usize,
+        mut fix: impl FnMut(usize, [f64; 2], &mut TestRng) -> Option<[f64; 2]>,
+    ) -> Vec<f64> {
+        let mut errors = Vec::new();
+        for k in 0..fixes {
+            for _ in 0..30 {
+                ekf.predict(0.1, &Vector4::zeros()).unwrap();
+                ekf.update(&Measurements {
+                    depth: Some(0.0),
+                    heading: Some(0.0),
+                    gyro_r: Some(0.0),
+                    ..Default::default()
+                });
+            }
+            let z = [truth[0] + 0.5 * rng.normal(), truth[1] + 0.5 * rng.normal()];
+            if let Some(z) = fix(k, z, rng) {
+                ekf.update(&Measurements {
+                    usbl_xy: Some(z),
+                    ..Default::default()
+                });
+            }
+            let e = ekf.state().eta;
+            errors.push(math::sqrt(
+                (e[0] - truth[0]).powi(2) + (e[1] - truth[1]).powi(2),
+            ));
+        }
+        errors
+    }
+
+    fn max_of(v: &[f64]) -> f64 {
+        v.iter().copied().fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_burst_of_random_outliers_does_not_capture_the_estimate() {
+        // 200 bursts of 10 consecutive fixes, each 5 m off in a random direction
+        // (the fault-dvl-usbl burst: 30 s of fixes every 3 s), after 20 good fixes.
+        let mut worst: f64 = 0.0;
+        let mut captured = 0;
+        for seed in 1..=200u64 {
+            let mut rng = TestRng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+            let mut ekf = filter();
+            let errors = run_fixes(&mut ekf, &mut rng, [3.0, -2.0], 40, |k, z, rng| {
+                if (20..30).contains(&k) {
+                    let dir = core::f64::consts::TAU * rng.uniform();
+                    Some([z[0] + 5.0 * dir.cos(), z[1] + 5.0 * dir.sin()])
+                } else {
+                    Some(z)
+                }
+            });
+            let burst = max_of(&errors[20..]);
+            worst = worst.max(burst);
+            if burst > 2.0 {
+                captured += 1;
+            }
+        }
+        // Without the consensus test the first outlier is fused (NIS ≤ 25/3 < 13.82)
+        // and the error jumps to about 4 m in every burst.
+        // Measured: 7 of 200 bursts get in (four mutually agreeing outliers in a
+        // row), worst error 5.51 m: never more than the outlier's size plus the
+        // ~0.6 m error of the fused fixes.
+        assert!(
+            captured <= 10,
+            "{captured} of 200 bursts moved the estimate > 2 m (worst {worst:.2} m)"
+        );
+        assert!(worst < 5.0 + 1.0, "worst error in a burst {worst:.2} m");
+    }
+
+    #[test]
+    fn a_single_outlier_is_never_fused() {
+        for seed in 1..=50u64 {
+            let mut rng = TestRng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+            let mut ekf = filter();
+            let errors = run_fixes(&mut ekf, &mut rng, [0.0, 0.0], 15, |k, z, _| {
+                if k == 10 {
+                    Some([z[0] + 4.0, z[1] - 3.0])
+                } else {
+                    Some(z)
+                }
+            });
+            assert!(
+                errors[10] < 1.5,
+                "seed {seed}: error {:.2} m after the outlier",
+                errors[10]
+            );
+        }
+    }
+
+    #[test]
+    fn a_genuine_jump_and_a_long_outage_are_reacquired_from_the_fourth_fix() {
+        for seed in 1..=50u64 {
+            // A jump: the filter believes (0, 0) after 10 fixes there; the vehicle
+            // is then found 8 m away (e.g. a wrong initial fix or a tow).
+            let mut rng = TestRng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+            let mut ekf = filter();
+            run_fixes(&mut ekf, &mut rng, [0.0, 0.0], 10, |_, z, _| Some(z));
+            let errors = run_fixes(&mut ekf, &mut rng, [8.0, 0.0], 6, |_, z, _| Some(z));
+            // The first three new fixes are held (they disagree with the old
+            // ones), the fourth agrees with them and is fused (the fifth when
+            // noise puts two of the first four more than 2 m apart: seed 19).
+            assert!(errors[2] > 7.0, "seed {seed}: {errors:?}");
+            assert!(max_of(&errors[4..]) < 1.5, "seed {seed}: {errors:?}");
+            // A long outage (40 fixes = 120 s without a fix) after which the
+            // vehicle is found 12 m from where the filter believes it.
+            let mut ekf = filter();
+            run_fixes(&mut ekf, &mut rng, [0.0, 0.0], 10, |_, z, _| Some(z));
+            run_fixes(&mut ekf, &mut rng, [0.0, 0.0], 40, |_, _, _| None);
+            let errors = run_fixes(&mut ekf, &mut rng, [0.0, 12.0], 6, |_, z, _| Some(z));
+            // Fused from the fourth fix, or the fifth when noise puts two of
+            // the first four more than 2 m apart (seed 15).
+            assert!(max_of(&errors[4..]) < 2.0, "seed {seed}: {errors:?}");
+        }
     }
 
     fn all_channels(k: usize) -> Measurements {

@@ -89,7 +89,7 @@ pub use angle::{unwrap_towards, wrap_angle};
 pub use controller::Controller;
 pub use ekf::{
     ChannelSet, Ekf, EkfParams, EkfState, GateParams, HistoryParams, Matrix12, Measurements,
-    UpdateOutcome, Vector8, Vector12,
+    USBL_CONSENSUS_MAX_WINDOW, UpdateOutcome, UsblConsensus, Vector8, Vector12,
 };
 pub use error::AutopilotError;
 pub use feedback::{ControlFeedback, ControlReference};
