@@ -1499,6 +1499,50 @@ mod tests {
         }
     }
 
+    /// The field tuning learns an unmodelled force slowly: the vehicle held at
+    /// rest by 156 N of thrust against a current (the drag of 0.4 m/s through
+    /// the water, `worlds/fault-current-step.toml`), the DVL (5 Hz) and the
+    /// USBL (every 4 s) both saying "at rest", for 300 s. The filter's surge
+    /// estimate then leads the truth by about 0.11 m/s (mean over the last
+    /// 150 s) and its bias holds about 11 of the 156 N: the Sec. 6.2 `Q_ν`
+    /// (12 (m/s²)²/Hz) explains the force as velocity noise and `R_dvl`
+    /// (1 (m/s)²) weights the DVL little. This is why the GSTA, tracking the
+    /// estimate, stalls in that world. A characterisation of the paper's
+    /// tuning, not a target.
+    #[test]
+    fn field_tuning_surge_estimate_leads_under_an_unmodelled_force() {
+        let mean_u_hat = |tau_x: f64| {
+            let mut ekf = filter();
+            let (mut sum, mut n) = (0.0, 0.0);
+            for k in 0..3000 {
+                ekf.predict(0.1, &Vector4::new(tau_x, 0.0, 0.0, 0.0))
+                    .unwrap();
+                let mut m = Measurements {
+                    depth: Some(0.0),
+                    heading: Some(0.0),
+                    gyro_r: Some(0.0),
+                    ..Default::default()
+                };
+                if k % 2 == 0 {
+                    m.dvl_uvw = Some([0.0; 3]);
+                }
+                if k % 40 == 0 {
+                    m.usbl_xy = Some([0.0, 0.0]);
+                }
+                ekf.update(&m);
+                if k >= 1500 {
+                    sum += ekf.state().nu[0];
+                    n += 1.0;
+                }
+            }
+            (sum / n, ekf.state().bias[0])
+        };
+        assert_eq!(mean_u_hat(0.0).0, 0.0);
+        let (u_hat, b_x) = mean_u_hat(156.0);
+        assert!((0.09..0.14).contains(&u_hat), "mean u_hat {u_hat}");
+        assert!((-20.0..-5.0).contains(&b_x), "b_x {b_x}");
+    }
+
     fn all_channels(k: usize) -> Measurements {
         let x = k as f64;
         Measurements {
