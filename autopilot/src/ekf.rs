@@ -65,14 +65,19 @@
 //! them). The tolerance comes from the sensor's precision (0.5 m per axis for
 //! the Micro-Ranger 2 class, not the tuning `R`: two fixes then differ by
 //! more than 2 m with probability 2 %), the drift is the dead-reckoning error
-//! allowed between fixes. While fewer than `min_agreeing` fixes are known
-//! (start, [`Ekf::reset`]) fixes are not held back. The NIS gate still
-//! applies; after `max_consecutive_rejections` a consistent fix is fused
-//! whatever its NIS, an inconsistent one never. Consequences: a genuine
-//! jump, or the first fixes after a long outage, are fused from the fourth
-//! consistent fix on (the first three are held); one isolated outlier, or
-//! up to three, are never fused; a burst of outliers gets in only when four
-//! in a row fall within the agreement distance of each other. 5 m outliers
+//! allowed between fixes. A fix within `tolerance_m` of the estimate needs
+//! no consensus: it agrees with the fixes the estimate sums up (without this
+//! shortcut, good fixes next to an outlier in the window were held 4 % of
+//! the time, `sim/tests/ekf_acceptance.rs`). While fewer than
+//! `min_agreeing` fixes are known (start, [`Ekf::reset`]) fixes are not
+//! held back. The NIS gate still applies; after
+//! `max_consecutive_rejections` a consistent fix is fused whatever its NIS,
+//! an inconsistent one never. Consequences: a genuine jump, or the first
+//! fixes after a long outage, are fused from the fourth consistent fix on
+//! (the first three are held); one isolated outlier, or up to three, are
+//! never fused unless within `tolerance_m` of the estimate; a burst of
+//! outliers gets in only when four in a row fall within the agreement
+//! distance of each other. 5 m outliers
 //! lie on a circle around the truth, so that happens: in 7 of 200 simulated
 //! bursts of ten (test `a_burst_of_random_outliers_does_not_capture_*`),
 //! each time moving the estimate by at most the outlier's size, until the
@@ -910,8 +915,10 @@ impl Ekf {
         }
         // `min_agreeing` of them that also agree with each other (at most
         // 2⁸ subsets).
+        let innovation_sq = (z[0] - self.x[0]).powi(2) + (z[1] - self.x[1]).powi(2);
         let consistent = c.min_agreeing == 0
             || nav.fixes.len < c.min_agreeing
+            || innovation_sq <= c.tolerance_m * c.tolerance_m
             || (n >= c.min_agreeing
                 && (0u32..(1 << n)).any(|mask| {
                     mask.count_ones() as usize >= c.min_agreeing
@@ -1443,6 +1450,7 @@ mod tests {
         }
         // Without the consensus test the first outlier is fused (NIS ≤ 25/3 < 13.82)
         // and the error jumps to about 4 m in every burst.
+        std::println!("{captured} of 200 bursts moved the estimate > 2 m, worst {worst:.2} m");
         // Measured: 7 of 200 bursts get in (four mutually agreeing outliers in a
         // row), worst error 5.51 m: never more than the outlier's size plus the
         // ~0.6 m error of the fused fixes.
