@@ -915,7 +915,8 @@ impl Ekf {
         }
         // `min_agreeing` of them that also agree with each other (at most
         // 2⁸ subsets).
-        let innovation_sq = (z[0] - self.x[0]).powi(2) + (z[1] - self.x[1]).powi(2);
+        let (ix, iy) = (z[0] - self.x[0], z[1] - self.x[1]);
+        let innovation_sq = ix * ix + iy * iy;
         let consistent = c.min_agreeing == 0
             || nav.fixes.len < c.min_agreeing
             || innovation_sq <= c.tolerance_m * c.tolerance_m
