@@ -19,9 +19,7 @@
 //! the figures.
 
 use nalgebra::Vector4;
-use seaband_autopilot::{
-    Ekf, EkfParams, EkfState, Measurements, UsblConsensus, Vector8, nonlinear_terms,
-};
+use seaband_autopilot::{Ekf, EkfParams, EkfState, Measurements, Vector8, nonlinear_terms};
 use seaband_vehicles::{VehicleModel, builtin};
 
 /// xorshift64* with Box–Muller normals.
@@ -71,11 +69,6 @@ fn matched() -> EkfParams {
         p.q_diag[8 + i] = 1e-2;
     }
     p.e_diag = nalgebra::SVector::<f64, 12>::repeat(1.0);
-    // The comparison is about when a fix is fused; the USBL consensus test
-    // (which also holds back some of the stale fixes fused as if current:
-    // 1.19x instead of over 1.2x, seed 1) is off so that the as-if-current
-    // baseline is plain fusion. The field run below keeps it on.
-    p.gate.usbl_consensus = UsblConsensus::disabled();
     p.initial_std = nalgebra::SVector::<f64, 12>::from_column_slice(&[
         0.5, 0.5, 0.05, 0.05, 0.05, 0.05, 0.05, 0.02, 10.0, 10.0, 10.0, 2.0,
     ]);
