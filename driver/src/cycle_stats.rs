@@ -1,52 +1,32 @@
 //! Planner cycle-time statistics (median, max), logged at exit and in `BENCHMARKS.md`.
 
-/// Most samples kept (about 28 h at 10 Hz); later ones only update the max.
-const MAX_SAMPLES: usize = 1_000_000;
-
-/// Durations of the planning step (band update + guidance), in seconds.
+/// Durations of the planning step (band update + guidance), in seconds, in fixed memory
+/// ([`seaband_gnc::DurationHistogram`]: the median within 0.5 %, the count and the max
+/// exact), however long the driver runs.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CycleStats {
-    samples: Vec<f64>,
-    max_s: f64,
-    count: u64,
+    times: seaband_gnc::DurationHistogram,
 }
 
 impl CycleStats {
     /// Records one duration (s); non-finite or negative values are ignored.
     pub fn record(&mut self, seconds: f64) {
-        if !seconds.is_finite() || seconds < 0.0 {
-            return;
-        }
-        self.count += 1;
-        self.max_s = self.max_s.max(seconds);
-        if self.samples.len() < MAX_SAMPLES {
-            self.samples.push(seconds);
-        }
+        self.times.record(seconds);
     }
 
     /// Number of recorded cycles.
     pub fn count(&self) -> u64 {
-        self.count
+        self.times.count()
     }
 
-    /// Median (s) of the kept samples, `None` before the first.
+    /// Median (s), to within 0.5 %; `None` before the first sample.
     pub fn median_s(&self) -> Option<f64> {
-        if self.samples.is_empty() {
-            return None;
-        }
-        let mut s = self.samples.clone();
-        s.sort_by(f64::total_cmp);
-        let n = s.len();
-        Some(if n % 2 == 1 {
-            s[n / 2]
-        } else {
-            0.5 * (s[n / 2 - 1] + s[n / 2])
-        })
+        self.times.median()
     }
 
     /// Maximum (s), `None` before the first sample.
     pub fn max_s(&self) -> Option<f64> {
-        (self.count > 0).then_some(self.max_s)
+        self.times.max()
     }
 }
 
@@ -63,9 +43,11 @@ mod tests {
             s.record(v);
         }
         assert_eq!(s.count(), 3);
-        assert_eq!(s.median_s(), Some(2.0));
+        let near = |a: Option<f64>, b: f64| (a.unwrap() / b - 1.0).abs() < 0.005;
+        assert!(near(s.median_s(), 2.0), "{:?}", s.median_s());
         assert_eq!(s.max_s(), Some(3.0));
         s.record(10.0);
-        assert_eq!(s.median_s(), Some(2.5));
+        // The value of rank ⌊4 / 2⌋ of [1, 2, 3, 10].
+        assert!(near(s.median_s(), 3.0), "{:?}", s.median_s());
     }
 }

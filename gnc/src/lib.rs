@@ -59,9 +59,11 @@ extern crate alloc;
 pub mod frames;
 pub mod mirror;
 mod pilot;
+pub mod stats;
 
 pub use frames::{body_to_world, course_velocity_world, world_to_body};
 pub use mirror::{ObstacleMirror, Track, TrackedShape};
+pub use stats::DurationHistogram;
 pub use pilot::{
     Control, ControllerConfig, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot, PilotConfig, PilotError,
     PilotOutput, PilotStatus, Plan, Target,

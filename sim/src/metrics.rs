@@ -250,7 +250,8 @@ pub struct MetricsRecorder {
     path_length_m: f64,
     /// Planner statistics (updated by the loop).
     pub planner: PlannerStats,
-    planner_times_us: Vec<f64>,
+    /// Planner update wall times (µs), in fixed memory (a 24 h soak makes 864 000).
+    planner_times_us: seaband_gnc::DurationHistogram,
 }
 
 impl MetricsRecorder {
@@ -305,7 +306,7 @@ impl MetricsRecorder {
             last_position: None,
             path_length_m: 0.0,
             planner: PlannerStats::default(),
-            planner_times_us: Vec::new(),
+            planner_times_us: seaband_gnc::DurationHistogram::new(),
         }
     }
 
@@ -443,7 +444,7 @@ impl MetricsRecorder {
 
     /// Records one planner update's wall time (µs).
     pub fn planner_time(&mut self, us: f64) {
-        self.planner_times_us.push(us);
+        self.planner_times_us.record(us);
     }
 
     /// Number of waypoints reached so far (true position).
@@ -537,8 +538,7 @@ impl MetricsRecorder {
         };
         m.expectations = expectations.iter().map(|e| evaluate(e, &m)).collect();
         m.passed = m.expectations.iter().all(|e| e.passed);
-        let mut times = self.planner_times_us;
-        times.sort_by(f64::total_cmp);
+        let times = &self.planner_times_us;
         let timing = Timing {
             wall_time_s,
             real_time_factor: if wall_time_s > 0.0 {
@@ -546,8 +546,9 @@ impl MetricsRecorder {
             } else {
                 f64::INFINITY
             },
-            planner_median_us: times.get(times.len() / 2).copied().unwrap_or(0.0),
-            planner_max_us: times.last().copied().unwrap_or(0.0),
+            // Within 0.5 % (a log-bucket histogram); the maximum is exact.
+            planner_median_us: times.median().unwrap_or(0.0),
+            planner_max_us: times.max().unwrap_or(0.0),
         };
         (m, timing)
     }
