@@ -23,6 +23,9 @@
 
 extern crate alloc;
 
+/// The pilot crate, for a caller that inspects the steps (the firmware does).
+pub use seaband_gnc;
+
 use alloc::format;
 use alloc::string::String;
 use alloc::vec;
