@@ -144,7 +144,7 @@ fn main() -> ! {
     // Ticks between consecutive steps' callbacks: one `Pilot::step` plus the kinematic
     // vehicle and the digest's bookkeeping (a few hundred instructions).
     let mut last = SYST::get_current();
-    let (mut sum, mut max, mut counted) = (0u64, 0u32, 0u64);
+    let (mut sum, mut max, mut max_at, mut counted) = (0u64, 0u32, 0usize, 0u64);
     let mut flying_until = None;
     let result = seaband_fieldcase::run(seaband_fieldcase::DEFAULT_STEPS, |k, out| {
         let now = SYST::get_current();
@@ -156,7 +156,9 @@ fn main() -> ! {
         // Step 0 also builds the band; the steps after the mission are holds.
         if k > 0 && flying_until.is_none() {
             sum += u64::from(ticks);
-            max = max.max(ticks);
+            if ticks > max {
+                (max, max_at) = (ticks, k);
+            }
             counted += 1;
         }
     });
@@ -178,10 +180,11 @@ fn main() -> ! {
     );
     hprintln!("# stack used: {} B", stack_used());
     hprintln!(
-        "# instructions per step (steps 1..{}, while flying): mean {:.0}, max {:.0} ({:.3} per SysTick tick)",
-        counted + 1,
+        "# instructions per step (steps 1 to {}, while flying): mean {:.0}, max {:.0} at step {} ({:.3} per SysTick tick)",
+        counted,
         mean * per_tick,
         f64::from(max) * per_tick,
+        max_at,
         per_tick
     );
     exit(debug::EXIT_SUCCESS)
