@@ -6,7 +6,10 @@
 //! that cannot be built). The host runs the same `seaband_fieldcase::run` (the example
 //! `host_digest`); `scripts/qemu/run-firmware.sh` checks that the two printouts are equal.
 //!
-//! Besides the digest (lines as `key=value`) it prints, as `# ` lines, what it measured:
+//! Then it replays `seaband_fieldcase::RECORDED_NAV_CSV` (300 navigation states recorded
+//! from the simulator's run of 6.2.2) through a fresh pilot and prints that digest too.
+//!
+//! Besides the digests (lines as `key=value`) it prints, as `# ` lines, what it measured:
 //! * the heap high-water mark (a counting wrapper around the global allocator),
 //! * the stack used (the stack is painted before the run and scanned after it),
 //! * instructions per step, from SysTick under `qemu-system-arm -icount shift=0` (one
@@ -172,6 +175,35 @@ fn main() -> ! {
     for line in digest.lines() {
         hprintln!("{}", line);
     }
+    // The recorded 6.2.2 input (open loop), timed the same way.
+    let Ok(states) = seaband_fieldcase::parse_recording(seaband_fieldcase::RECORDED_NAV_CSV) else {
+        hprintln!("error: the recorded input does not parse");
+        exit(debug::EXIT_FAILURE)
+    };
+    let mut last = SYST::get_current();
+    let (mut replay_sum, mut replay_max) = (0u64, 0u32);
+    let replay = seaband_fieldcase::replay(&states, |k, _| {
+        let now = SYST::get_current();
+        let ticks = ticks_between(last, now);
+        last = now;
+        if k > 0 {
+            replay_sum += u64::from(ticks);
+            replay_max = replay_max.max(ticks);
+        }
+    });
+    match replay {
+        Ok(d) => {
+            for line in d.lines() {
+                hprintln!("{}", line);
+            }
+        }
+        Err(e) => {
+            hprintln!("error: {}", e);
+            exit(debug::EXIT_FAILURE)
+        }
+    }
+    let replay_mean = replay_sum as f64 / (states.len().max(2) - 1) as f64;
+
     let mean = sum as f64 / counted.max(1) as f64;
     hprintln!(
         "# heap high-water mark: {} B (of {} B)",
@@ -186,6 +218,12 @@ fn main() -> ! {
         f64::from(max) * per_tick,
         max_at,
         per_tick
+    );
+    hprintln!(
+        "# instructions per step of the recorded input (steps 1 to {}): mean {:.0}, max {:.0}",
+        states.len().saturating_sub(1),
+        replay_mean * per_tick,
+        f64::from(replay_max) * per_tick
     );
     exit(debug::EXIT_SUCCESS)
 }

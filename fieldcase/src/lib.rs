@@ -175,6 +175,152 @@ fn fnv(hash: u64, x: f64) -> u64 {
         .fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV_PRIME))
 }
 
+/// The recorded input sequence: the first 300 GNC steps of the simulator's run of
+/// `worlds/field-virtual-obstacles.toml`, the true `η` and `ν` of each (CSV: `t_s, x, y, z,
+/// ψ, u, v, w, r`; `#` lines are comments).
+pub const RECORDED_NAV_CSV: &str = include_str!("../data/field-virtual-obstacles-300.csv");
+
+/// Why a recorded input sequence could not be read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReplayError {
+    /// Line `line` (1-based) is not nine numbers.
+    BadLine {
+        /// The line number.
+        line: usize,
+    },
+    /// The pilot could not be built.
+    Pilot(PilotError),
+}
+
+impl core::fmt::Display for ReplayError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ReplayError::BadLine { line } => {
+                write!(f, "recorded input line {line}: expected 9 numbers")
+            }
+            ReplayError::Pilot(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// The navigation states of a recorded CSV (see [`RECORDED_NAV_CSV`]).
+pub fn parse_recording(csv: &str) -> Result<Vec<NavState>, ReplayError> {
+    let mut states = Vec::new();
+    for (i, line) in csv.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') || line.starts_with("t_s") {
+            continue;
+        }
+        let mut v = [0.0; 9];
+        let mut n = 0;
+        for field in line.split(',') {
+            let x: f64 = field
+                .trim()
+                .parse()
+                .map_err(|_| ReplayError::BadLine { line: i + 1 })?;
+            *v.get_mut(n).ok_or(ReplayError::BadLine { line: i + 1 })? = x;
+            n += 1;
+        }
+        if n != 9 {
+            return Err(ReplayError::BadLine { line: i + 1 });
+        }
+        states.push(NavState {
+            eta: Vector4::new(v[1], v[2], v[3], v[4]),
+            nu: Vector4::new(v[5], v[6], v[7], v[8]),
+        });
+    }
+    Ok(states)
+}
+
+/// What a replay gives: the pilot's outputs over a recorded input sequence, open loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayDigest {
+    /// Steps replayed.
+    pub steps: usize,
+    /// Waypoints reached.
+    pub waypoints_reached: usize,
+    /// `Σ τ` per axis (N, N·m).
+    pub tau_sum: [f64; 4],
+    /// `Σ` of the world-frame velocity setpoints (m/s) and of the heading setpoints (rad).
+    pub setpoint_sum: [f64; 4],
+    /// FNV-1a over the bits of every step's τ, velocity setpoint and heading setpoint.
+    pub hash: u64,
+}
+
+impl ReplayDigest {
+    /// The printout compared between the firmware and the host (prefix `replay_`).
+    pub fn lines(&self) -> Vec<String> {
+        let f4 = |v: &[f64; 4]| format!("{:?},{:?},{:?},{:?}", v[0], v[1], v[2], v[3]);
+        vec![
+            format!("replay_steps={}", self.steps),
+            format!("replay_waypoints_reached={}", self.waypoints_reached),
+            format!("replay_tau_sum={}", f4(&self.tau_sum)),
+            format!("replay_setpoint_sum={}", f4(&self.setpoint_sum)),
+            format!("replay_hash={:016x}", self.hash),
+        ]
+    }
+}
+
+/// Steps the pilot over recorded navigation states (open loop: the states do not depend on
+/// its outputs), with the field case's mission, obstacles and seafloor, calling `each(k,
+/// &output)` after step `k`.
+pub fn replay(
+    states: &[NavState],
+    mut each: impl FnMut(usize, &PilotOutput),
+) -> Result<ReplayDigest, ReplayError> {
+    let model = argus_mini();
+    let mut pilot = Pilot::new(config(), &model).map_err(ReplayError::Pilot)?;
+    let (obstacles, seafloor) = world();
+    let mut digest = ReplayDigest {
+        steps: states.len(),
+        waypoints_reached: 0,
+        tau_sum: [0.0; 4],
+        setpoint_sum: [0.0; 4],
+        hash: FNV_OFFSET,
+    };
+    let Some(first) = states.first() else {
+        return Ok(digest);
+    };
+    pilot
+        .set_mission(first.position(), first.eta[3], &mission())
+        .map_err(ReplayError::Pilot)?;
+    for (k, nav) in states.iter().enumerate() {
+        let out = pilot.step(DT_S, nav, &obstacles, &seafloor);
+        digest.waypoints_reached += out.plan.waypoints_reached;
+        let tau = out.control.tau.unwrap_or_else(Vector4::zeros);
+        let v = out.plan.velocity_setpoint_world;
+        let setpoint = [v[0], v[1], v[2], out.plan.heading];
+        for (sum, x) in digest.tau_sum.iter_mut().zip(tau.iter()) {
+            *sum += x;
+            digest.hash = fnv(digest.hash, *x);
+        }
+        for (sum, x) in digest.setpoint_sum.iter_mut().zip(setpoint) {
+            *sum += x;
+            digest.hash = fnv(digest.hash, x);
+        }
+        each(k, &out);
+    }
+    Ok(digest)
+}
+
+fn mission() -> Vec<Vec3> {
+    WAYPOINTS
+        .iter()
+        .map(|w| Vec3::new(w[0], w[1], w[2]))
+        .collect()
+}
+
+fn world() -> (ObstacleSet, Seafloor) {
+    let mut obstacles = ObstacleSet::new();
+    for (c, r) in OBSTACLES {
+        obstacles.insert(Obstacle::ball(Vec3::new(c[0], c[1], c[2]), r));
+    }
+    let seafloor = Seafloor::Flat {
+        depth: SEAFLOOR_DEPTH_M,
+    };
+    (obstacles, seafloor)
+}
+
 /// Runs the pilot for `steps` GNC steps of [`DT_S`] along the kinematic vehicle, calling
 /// `each(k, &output)` after step `k` (the firmware counts instructions around it), and
 /// returns the [`Digest`].
@@ -185,21 +331,11 @@ fn fnv(hash: u64, x: f64) -> u64 {
 pub fn run(steps: usize, mut each: impl FnMut(usize, &PilotOutput)) -> Result<Digest, PilotError> {
     let model = argus_mini();
     let mut pilot = Pilot::new(config(), &model)?;
-    let waypoints: Vec<Vec3> = WAYPOINTS
-        .iter()
-        .map(|w| Vec3::new(w[0], w[1], w[2]))
-        .collect();
+    let waypoints = mission();
     let mut eta = Vector4::new(START[0], START[1], START[2], START[3]);
     let mut nu = Vector4::zeros();
     pilot.set_mission(Vec3::new(eta[0], eta[1], eta[2]), eta[3], &waypoints)?;
-    let mut obstacles = ObstacleSet::new();
-    for (c, r) in OBSTACLES {
-        obstacles.insert(Obstacle::ball(Vec3::new(c[0], c[1], c[2]), r));
-    }
-    let seafloor = Seafloor::Flat {
-        depth: SEAFLOOR_DEPTH_M,
-    };
-
+    let (obstacles, seafloor) = world();
     let mut digest = Digest {
         steps,
         waypoints_reached: 0,

@@ -42,3 +42,27 @@ fn each_step_is_reported() {
     run(7, |k, _| seen.push(k)).unwrap();
     assert_eq!(seen, (0..7).collect::<Vec<_>>());
 }
+
+/// The recorded 6.2.2 input parses to 300 states, starts where the world starts, and the
+/// replay is deterministic and finite; a malformed line is a clear error.
+#[test]
+fn the_recording_replays() {
+    let states = seaband_fieldcase::parse_recording(seaband_fieldcase::RECORDED_NAV_CSV).unwrap();
+    assert_eq!(states.len(), 300);
+    assert_eq!(states[0].position(), nalgebra::Vector3::new(8.0, 13.0, 3.0));
+    let a = seaband_fieldcase::replay(&states, |_, _| {}).unwrap();
+    let b = seaband_fieldcase::replay(&states, |_, _| {}).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.steps, 300);
+    assert!(a.waypoints_reached >= 1, "{a:#?}"); // w1 (8, 15, 3) is 2 m from the start
+    assert!(
+        a.tau_sum
+            .iter()
+            .chain(&a.setpoint_sum)
+            .all(|x| x.is_finite())
+    );
+    assert_eq!(
+        seaband_fieldcase::parse_recording("t_s,x\n0,1,2\n"),
+        Err(seaband_fieldcase::ReplayError::BadLine { line: 2 })
+    );
+}
