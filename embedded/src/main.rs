@@ -10,7 +10,8 @@
 //! from the simulator's run of 6.2.2) through a fresh pilot and prints that digest too.
 //!
 //! Besides the digests (lines as `key=value`) it prints, as `# ` lines, what it measured:
-//! * the heap high-water mark (a counting wrapper around the global allocator),
+//! * the heap high-water mark of each run, before its printout (a counting wrapper around
+//!   the global allocator),
 //! * the stack used (the stack is painted before the run and scanned after it),
 //! * instructions per step, from SysTick under `qemu-system-arm -icount shift=0` (one
 //!   instruction per nanosecond of virtual time), calibrated against a loop of known length.
@@ -175,7 +176,10 @@ fn main() -> ! {
     for line in digest.lines() {
         hprintln!("{}", line);
     }
-    // The recorded 6.2.2 input (open loop), timed the same way.
+    let heap_run = HEAP.peak.load(Ordering::Relaxed);
+    // The recorded 6.2.2 input (open loop), timed the same way, its heap counted afresh.
+    HEAP.peak
+        .store(HEAP.used.load(Ordering::Relaxed), Ordering::Relaxed);
     let Ok(states) = seaband_fieldcase::parse_recording(seaband_fieldcase::RECORDED_NAV_CSV) else {
         hprintln!("error: the recorded input does not parse");
         exit(debug::EXIT_FAILURE)
@@ -191,6 +195,7 @@ fn main() -> ! {
             replay_max = replay_max.max(ticks);
         }
     });
+    let heap_replay = HEAP.peak.load(Ordering::Relaxed);
     match replay {
         Ok(d) => {
             for line in d.lines() {
@@ -206,8 +211,9 @@ fn main() -> ! {
 
     let mean = sum as f64 / counted.max(1) as f64;
     hprintln!(
-        "# heap high-water mark: {} B (of {} B)",
-        HEAP.peak.load(Ordering::Relaxed),
+        "# heap high-water mark: {} B in the closed-loop run, {} B in the replay (its 300 inputs and outputs included), of {} B",
+        heap_run,
+        heap_replay,
         HEAP_BYTES
     );
     hprintln!("# stack used: {} B", stack_used());

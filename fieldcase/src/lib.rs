@@ -235,29 +235,37 @@ pub fn parse_recording(csv: &str) -> Result<Vec<NavState>, ReplayError> {
 /// What a replay gives: the pilot's outputs over a recorded input sequence, open loop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayDigest {
-    /// Steps replayed.
-    pub steps: usize,
     /// Waypoints reached.
     pub waypoints_reached: usize,
-    /// `Σ τ` per axis (N, N·m).
-    pub tau_sum: [f64; 4],
-    /// `Σ` of the world-frame velocity setpoints (m/s) and of the heading setpoints (rad).
-    pub setpoint_sum: [f64; 4],
-    /// FNV-1a over the bits of every step's τ, velocity setpoint and heading setpoint.
-    pub hash: u64,
+    /// Every step's `[X, Y, Z, N]` of τ (N, N·m), world-frame velocity setpoint (m/s, NED)
+    /// and heading setpoint (rad).
+    pub outputs: Vec<[f64; 8]>,
 }
 
 impl ReplayDigest {
-    /// The printout compared between the firmware and the host (prefix `replay_`).
+    /// The printout compared between the firmware and the host: `replay_steps`,
+    /// `replay_waypoints_reached`, and one `replay_step=k:` line of the eight outputs a step.
+    ///
+    /// Unlike the closed-loop [`Digest`], these are compared to a tolerance (1e-9):
+    /// measured, 23 of the 2400 values differ in the last bit between the Cortex-M7 and the
+    /// host (at most 1.4e-17), because `sin`, `cos` and `atan2` are glibc's on the host and
+    /// the `libm` crate's on the microcontroller. The replay is open loop, so nothing grows.
     pub fn lines(&self) -> Vec<String> {
-        let f4 = |v: &[f64; 4]| format!("{:?},{:?},{:?},{:?}", v[0], v[1], v[2], v[3]);
-        vec![
-            format!("replay_steps={}", self.steps),
+        let mut lines = vec![
+            format!("replay_steps={}", self.outputs.len()),
             format!("replay_waypoints_reached={}", self.waypoints_reached),
-            format!("replay_tau_sum={}", f4(&self.tau_sum)),
-            format!("replay_setpoint_sum={}", f4(&self.setpoint_sum)),
-            format!("replay_hash={:016x}", self.hash),
-        ]
+        ];
+        for (k, o) in self.outputs.iter().enumerate() {
+            let mut line = format!("replay_step={k}:");
+            for (i, x) in o.iter().enumerate() {
+                if i > 0 {
+                    line.push(',');
+                }
+                line.push_str(&format!("{x:?}"));
+            }
+            lines.push(line);
+        }
+        lines
     }
 }
 
@@ -272,11 +280,8 @@ pub fn replay(
     let mut pilot = Pilot::new(config(), &model).map_err(ReplayError::Pilot)?;
     let (obstacles, seafloor) = world();
     let mut digest = ReplayDigest {
-        steps: states.len(),
         waypoints_reached: 0,
-        tau_sum: [0.0; 4],
-        setpoint_sum: [0.0; 4],
-        hash: FNV_OFFSET,
+        outputs: Vec::with_capacity(states.len()),
     };
     let Some(first) = states.first() else {
         return Ok(digest);
@@ -287,17 +292,11 @@ pub fn replay(
     for (k, nav) in states.iter().enumerate() {
         let out = pilot.step(DT_S, nav, &obstacles, &seafloor);
         digest.waypoints_reached += out.plan.waypoints_reached;
-        let tau = out.control.tau.unwrap_or_else(Vector4::zeros);
+        let t = out.control.tau.unwrap_or_else(Vector4::zeros);
         let v = out.plan.velocity_setpoint_world;
-        let setpoint = [v[0], v[1], v[2], out.plan.heading];
-        for (sum, x) in digest.tau_sum.iter_mut().zip(tau.iter()) {
-            *sum += x;
-            digest.hash = fnv(digest.hash, *x);
-        }
-        for (sum, x) in digest.setpoint_sum.iter_mut().zip(setpoint) {
-            *sum += x;
-            digest.hash = fnv(digest.hash, x);
-        }
+        digest
+            .outputs
+            .push([t[0], t[1], t[2], t[3], v[0], v[1], v[2], out.plan.heading]);
         each(k, &out);
     }
     Ok(digest)

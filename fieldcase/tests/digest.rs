@@ -53,14 +53,10 @@ fn the_recording_replays() {
     let a = seaband_fieldcase::replay(&states, |_, _| {}).unwrap();
     let b = seaband_fieldcase::replay(&states, |_, _| {}).unwrap();
     assert_eq!(a, b);
-    assert_eq!(a.steps, 300);
-    assert!(a.waypoints_reached >= 1, "{a:#?}"); // w1 (8, 15, 3) is 2 m from the start
-    assert!(
-        a.tau_sum
-            .iter()
-            .chain(&a.setpoint_sum)
-            .all(|x| x.is_finite())
-    );
+    assert_eq!(a.outputs.len(), 300);
+    assert_eq!(a.lines().len(), 302);
+    assert!(a.waypoints_reached >= 1, "{}", a.waypoints_reached); // w1 is 2 m from the start
+    assert!(a.outputs.iter().flatten().all(|x| x.is_finite()));
     assert_eq!(
         seaband_fieldcase::parse_recording("t_s,x\n0,1,2\n"),
         Err(seaband_fieldcase::ReplayError::BadLine { line: 2 })

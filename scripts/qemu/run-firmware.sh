@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The pilot on a Cortex-M7: builds the firmware in embedded/ (release, thumbv7em-none-eabihf,
 # target-cpu=cortex-m7), runs it under QEMU's mps2-an500 with semihosting, and checks that its
-# digest of the 6.2.2 field case equals the host's (fieldcase's `host_digest` example, the same
-# `seaband_fieldcase::run`): the same text is the same bits (floats print in shortest
-# round-trip form, and the FNV hash covers every step's τ and η). Prints the firmware's
-# memory and instruction figures and the ELF's section sizes.
+# digests of the 6.2.2 field case equal the host's (fieldcase's `host_digest` example, the
+# same `seaband_fieldcase::run` and `replay`): the closed-loop run as text, which is the same
+# bits (floats print in shortest round-trip form; the FNV hash covers every step's τ and η),
+# the replay of the recorded input step by step to 1e-9 (scripts/qemu/compare-digests.py says
+# why not bit for bit). Prints the firmware's memory and instruction figures and the ELF's
+# section sizes.
 #
 #   bash scripts/qemu/run-firmware.sh       # installs qemu-system-arm (as root) if missing
 #
@@ -52,8 +54,5 @@ say "the same run on the host"
 # no rebuild); `cargo run -p seaband-fieldcase` alone would rebuild the crates under it.
 cargo build --quiet --workspace --example host_digest
 "${CARGO_TARGET_DIR:-$repo/target}/debug/examples/host_digest" >"$out/host.txt"
-if ! diff <(grep -v '^#' "$out/firmware.txt") "$out/host.txt"; then
-  echo "the firmware's digest differs from the host's (< firmware, > host)" >&2
-  exit 1
-fi
-say "ok: the firmware's digest equals the host's, bit for bit ($(wc -l <"$out/host.txt") lines)"
+python3 scripts/qemu/compare-digests.py "$out/firmware.txt" "$out/host.txt"
+say "ok: the firmware's digest equals the host's (closed loop bit for bit, the replay to 1e-9)"
