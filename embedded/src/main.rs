@@ -3,8 +3,8 @@
 //! `seaband_gnc::Pilot` on a Cortex-M7 (`thumbv7em-none-eabihf`, QEMU's `mps2-an500`): the
 //! 6.2.2 field case of `seaband-fieldcase`, run for `seaband_fieldcase::DEFAULT_STEPS` GNC
 //! steps, its digest printed over semihosting, then exit status 0 (1 on a panic or a pilot
-//! that cannot be built). The host runs the same `seaband_fieldcase::run` (the example
-//! `host_digest`); `scripts/qemu/run-firmware.sh` checks that the two printouts are equal.
+//! that cannot be built). The host runs the same `seaband_fieldcase` functions (the example
+//! `host_digest`); `scripts/qemu/run-firmware.sh` checks that the two printouts agree.
 //!
 //! Then it replays `seaband_fieldcase::RECORDED_NAV_CSV` (300 navigation states recorded
 //! from the simulator's run of 6.2.2) through a fresh pilot and prints that digest too.

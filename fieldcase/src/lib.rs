@@ -7,11 +7,15 @@
 //! J(ψ) ν`, explicit Euler at the GNC step). There is no plant, no EKF, no waves or current:
 //! the point is the pilot's arithmetic, not the vehicle's.
 //!
+//! [`replay`] is the second input: [`RECORDED_NAV_CSV`], 300 navigation states recorded
+//! from the simulator's run of 6.2.2, fed to a fresh pilot open loop.
+//!
 //! The crate is `no_std` + `alloc` without its default `std` feature. The firmware in
-//! `embedded/` (a Cortex-M7, `thumbv7em-none-eabihf`, run under QEMU) calls [`run`] and prints
-//! the [`Digest`] over semihosting; the host test `fieldcase/tests/digest.rs` and the example
-//! `host_digest` call the very same [`run`]. `scripts/qemu/run-firmware.sh` compares the two
-//! printouts ([`Digest::lines`]).
+//! `embedded/` (a Cortex-M7, `thumbv7em-none-eabihf`, run under QEMU) calls [`run`] and
+//! [`replay`] and prints their digests over semihosting; the host test
+//! `fieldcase/tests/digest.rs` and the example `host_digest` call the very same functions.
+//! `scripts/qemu/run-firmware.sh` compares the two printouts ([`Digest::lines`] bit for bit,
+//! [`ReplayDigest::lines`] to 1e-9).
 //!
 //! ```
 //! let digest = seaband_fieldcase::run(50, |_, _| {}).unwrap();
