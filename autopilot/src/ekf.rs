@@ -848,6 +848,38 @@ impl Ekf {
         Ok(())
     }
 
+    /// Time update to the caller's clock: [`Self::predict`] over
+    /// `time_s − `[`Self::time_s`], after which [`Self::time_s`] is `time_s`
+    /// exactly. A loop whose clock is `k·dt` should step the filter with this
+    /// rather than with `predict(dt)`: the sum of `dt`s drifts from `k·dt`
+    /// (at `dt = 0.1 s` by more than a nanosecond after ~5100 s), and once the
+    /// filter's clock is ahead of the samples' time stamps by more than that,
+    /// [`Self::update_at`] drops every sample as older than the filter (all of
+    /// them, without a history).
+    ///
+    /// `time_s` must be later than [`Self::time_s`]; bad input is an error and
+    /// leaves the filter unchanged.
+    pub fn predict_to(
+        &mut self,
+        time_s: f64,
+        tau_hat: &Vector4<f64>,
+    ) -> Result<(), AutopilotError> {
+        let dt = time_s - self.time_s;
+        if !time_s.is_finite() || !dt.is_finite() || dt <= 0.0 {
+            return Err(AutopilotError::InvalidInput {
+                field: "time_s",
+                reason: format!(
+                    "must be finite and later than the filter's time {} s, got {time_s}",
+                    self.time_s
+                ),
+            });
+        }
+        self.propagate(dt, tau_hat)?;
+        self.time_s = time_s;
+        self.record_prediction(dt, tau_hat);
+        Ok(())
+    }
+
     /// The numerical time update of [`Self::predict`], without the clock and
     /// the history.
     fn propagate(&mut self, dt: f64, tau_hat: &Vector4<f64>) -> Result<(), AutopilotError> {
@@ -1170,6 +1202,45 @@ mod tests {
 
     fn filter() -> Ekf {
         Ekf::new(&builtin::argus_mini(), EkfParams::field()).unwrap()
+    }
+
+    /// Issue 16 §4 (soak): a loop at `t = k·0.01 s` with a 10 Hz filter and no
+    /// history (no latency). Stepped by `predict(0.1)`, the filter's clock runs
+    /// ahead of `t` by more than 1 ns from t ≈ 5094 s and every sample stamped
+    /// with `t` is dropped as too old; `predict_to(t)` keeps the clocks equal.
+    #[test]
+    fn a_filter_stepped_to_the_loop_clock_fuses_samples_stamped_with_it_after_hours() {
+        let mut params = EkfParams::field();
+        params.history = HistoryParams::disabled();
+        let mut summed = Ekf::new(&builtin::argus_mini(), params).unwrap();
+        let mut to_clock = summed.clone();
+        let (dt, every) = (0.01, 10usize);
+        let tau = Vector4::zeros();
+        let fix = Measurements {
+            depth: Some(0.0),
+            ..Measurements::default()
+        };
+        let mut first_dropped_summed = None;
+        for k in (every..=52_000 * every).step_by(every) {
+            let t = k as f64 * dt;
+            summed.predict(dt * every as f64, &tau).unwrap();
+            to_clock.predict_to(t, &tau).unwrap();
+            assert_eq!(to_clock.time_s(), t);
+            if t >= 5000.0 {
+                let out = to_clock.update_at(t, &fix);
+                assert!(!out.too_old.depth, "dropped at t = {t} s");
+                if first_dropped_summed.is_none() && summed.update_at(t, &fix).too_old.depth {
+                    first_dropped_summed = Some(t);
+                }
+            }
+        }
+        // The mechanism the soak hit: the summed clock does drift past the tolerance.
+        assert!(first_dropped_summed.is_some_and(|t| t > 5000.0 && t < 5200.0));
+        // Bad times are errors that leave the filter unchanged.
+        let before = to_clock.time_s();
+        assert!(to_clock.predict_to(before, &tau).is_err());
+        assert!(to_clock.predict_to(f64::NAN, &tau).is_err());
+        assert_eq!(to_clock.time_s(), before);
     }
 
     #[test]

@@ -556,8 +556,11 @@ pub fn run_world(
             // Navigation.
             let (nav_eta, nav_nu, nav_sigma) = match (&mut ekf, &mut sensors) {
                 (Some(ekf), Some(suite)) => {
+                    // To the loop's clock `t = k·dt`, not by `gdt`: a sum of `gdt`s drifts
+                    // ahead of `t` (by > 1 ns after ~5100 s at 10 Hz) and the EKF would then
+                    // drop every sample, stamped with `t`, as older than itself.
                     if k > 0
-                        && let Err(e) = ekf.predict(gdt, &tau_hat)
+                        && let Err(e) = ekf.predict_to(t, &tau_hat)
                     {
                         emit(
                             &mut events,
