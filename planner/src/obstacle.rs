@@ -350,25 +350,7 @@ impl Obstacle {
         }
         let q = if let Some(ball) = self.shape.as_ball() {
             // Fast path, exactly Eq. (12)/(13)/(19): d = ‖p_b − p_o‖ − r_o, n = (p_b − p_o)/‖·‖.
-            let c = from_glam(self.pose.translation);
-            let v = point - c;
-            match safe_normalize(&v) {
-                Some((n, norm)) => SurfaceQuery {
-                    distance: norm - ball.radius,
-                    normal: n,
-                    closest: c + n * ball.radius,
-                    degenerate: false,
-                    net_side: None,
-                },
-                None => SurfaceQuery {
-                    // Bubble exactly at the centre: push up (towards the surface, −z).
-                    distance: -ball.radius,
-                    normal: -Vec3::z(),
-                    closest: c - Vec3::z() * ball.radius,
-                    degenerate: true,
-                    net_side: None,
-                },
-            }
+            ball_surface(point, &from_glam(self.pose.translation), ball.radius)
         } else {
             self.general_query(point)
         };
@@ -417,23 +399,8 @@ impl Obstacle {
             // centre's path [c + v t0, c + v t1].
             let c = from_glam(self.pose.translation);
             let (a, b) = (c + v * t0, c + v * t1);
-            let s = closest_on_segment(point, &a, &b);
-            match safe_normalize(&(point - s)) {
-                Some((n, norm)) => SurfaceQuery {
-                    distance: norm - ball.radius,
-                    normal: n,
-                    closest: s + n * ball.radius,
-                    degenerate: false,
-                    net_side: None,
-                },
-                None => SurfaceQuery {
-                    distance: -ball.radius,
-                    normal: -Vec3::z(),
-                    closest: s - Vec3::z() * ball.radius,
-                    degenerate: true,
-                    net_side: None,
-                },
-            }
+            // The capsule swept by the ball: the ball around the closest point of the segment.
+            ball_surface(point, &closest_on_segment(point, &a, &b), ball.radius)
         } else {
             self.swept_general(point, t0, t1)?
         };
@@ -665,6 +632,28 @@ impl Obstacle {
                 }
             }
         }
+    }
+}
+
+/// Distance, normal and closest point from `point` to the surface of the ball of `radius`
+/// around `centre` (Eq. (12)/(13)/(19): d = ‖p_b − p_o‖ − r_o, n = (p_b − p_o)/‖·‖). A point
+/// exactly at the centre is pushed up (towards the surface, −z) and marked degenerate.
+fn ball_surface(point: &Vec3, centre: &Vec3, radius: f64) -> SurfaceQuery {
+    match safe_normalize(&(point - centre)) {
+        Some((n, norm)) => SurfaceQuery {
+            distance: norm - radius,
+            normal: n,
+            closest: centre + n * radius,
+            degenerate: false,
+            net_side: None,
+        },
+        None => SurfaceQuery {
+            distance: -radius,
+            normal: -Vec3::z(),
+            closest: centre - Vec3::z() * radius,
+            degenerate: true,
+            net_side: None,
+        },
     }
 }
 
