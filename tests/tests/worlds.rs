@@ -225,9 +225,11 @@ fn the_docking_vessel_does_not_force_a_replan_a_known_failure() {
         largest_departure < 2.0,
         "the vessel now forces a replan (the band departs {largest_departure:.2} m from the vessel-free band, {near} samples within 20 m): drop the known failure in worlds/sim-net-pen-docking.toml and docs/reproduction.md, and assert the replan here"
     );
+    // The world's default band is the velocity-aware one (the vessel's velocity is known):
+    // it gives way 0.70 m (the paper's static band: 0.07 m), still no replan.
     assert!(
-        largest_departure < 0.2,
-        "the band departs {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m); the world says 0.07 m: update worlds/sim-net-pen-docking.toml"
+        (0.4..1.0).contains(&largest_departure),
+        "the band departs {largest_departure:.2} m from the vessel-free band ({near} samples within 20 m); the world says 0.70 m: update worlds/sim-net-pen-docking.toml"
     );
 }
 
