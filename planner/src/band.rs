@@ -775,6 +775,25 @@ impl Band {
         }
     }
 
+    /// The band's least vertical clearance to the seafloor \[m\], exactly along every
+    /// segment (`z_max − z`: linear along a segment over a flat floor, piecewise quadratic
+    /// over a grid), or at the one bubble of a one-bubble band; ∞ without a floor.
+    fn seafloor_clearance(&self, ctx: &Ctx<'_>) -> f64 {
+        match self.bubbles.as_slice() {
+            [only] => ctx
+                .seafloor
+                .z_max(only.center.x, only.center.y)
+                .map_or(f64::INFINITY, |z_max| z_max - only.center.z),
+            bubbles => bubbles
+                .windows(2)
+                .filter_map(|w| {
+                    ctx.seafloor
+                        .min_clearance_on_segment(&w[0].center, &w[1].center)
+                })
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
     fn remove_bubble(&mut self, i: usize) {
         self.bubbles.remove(i);
         self.forces.remove(i);
@@ -1372,23 +1391,7 @@ impl Band {
         }
         // The seafloor, exactly along every segment (vertical clearance `z_max − z`: linear
         // along a segment over a flat floor, piecewise quadratic over a grid).
-        match self.bubbles.as_slice() {
-            [only] => {
-                if let Some(z_max) = ctx.seafloor.z_max(only.center.x, only.center.y) {
-                    best = best.min(z_max - only.center.z);
-                }
-            }
-            bubbles => {
-                for w in bubbles.windows(2) {
-                    if let Some(c) = ctx
-                        .seafloor
-                        .min_clearance_on_segment(&w[0].center, &w[1].center)
-                    {
-                        best = best.min(c);
-                    }
-                }
-            }
-        }
+        best = best.min(self.seafloor_clearance(ctx));
         for (i, w) in self.bubbles.windows(2).enumerate() {
             let (a, b) = (w[0].center, w[1].center);
             let half = (b - a).norm() * 0.5;
@@ -1437,23 +1440,7 @@ impl Band {
     ) -> (f64, f64) {
         let mut first = clearance.first().copied().unwrap_or(f64::INFINITY);
         let mut best = clearance.iter().copied().fold(f64::INFINITY, f64::min);
-        match self.bubbles.as_slice() {
-            [only] => {
-                if let Some(z_max) = ctx.seafloor.z_max(only.center.x, only.center.y) {
-                    best = best.min(z_max - only.center.z);
-                }
-            }
-            bubbles => {
-                for w in bubbles.windows(2) {
-                    if let Some(c) = ctx
-                        .seafloor
-                        .min_clearance_on_segment(&w[0].center, &w[1].center)
-                    {
-                        best = best.min(c);
-                    }
-                }
-            }
-        }
+        best = best.min(self.seafloor_clearance(ctx));
         for i in 0..self.bubbles.len().saturating_sub(1) {
             let (a, b) = (self.bubbles[i].center, self.bubbles[i + 1].center);
             let (t0, t1) = (self.window(i, pred).0, self.window(i + 1, pred).1);
@@ -1637,14 +1624,7 @@ impl Band {
 
 /// Distance from `p` to the segment `[a, b]` \[m\].
 fn point_segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
+    (p - crate::obstacle::closest_on_segment(p, a, b)).norm()
 }
 
 #[cfg(test)]

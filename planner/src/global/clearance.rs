@@ -244,14 +244,7 @@ pub fn boundary_clearance(seafloor: &Seafloor, p: &Vec3) -> f64 {
 
 /// Distance from `p` to the segment `[a, b]` \[m\].
 pub fn point_segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * t)).norm()
+    (p - crate::obstacle::closest_on_segment(p, a, b)).norm()
 }
 
 /// Exact distance from the segment `[a, b]` to obstacle `o` \[m\] (0 when they touch or
