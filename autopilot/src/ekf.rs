@@ -116,6 +116,7 @@
 //! ([`UpdateOutcome::too_old`]). Later measurements are re-gated during a
 //! replay; only the late measurement's outcome is reported.
 
+use alloc::format;
 use alloc::collections::VecDeque;
 use alloc::vec::Vec;
 
