@@ -2,7 +2,9 @@
 //!
 //! When a run has an [`ExternalCommand`] (e.g. the MAVLink link of `seaband run
 //! --mavlink`), the simulator does not run its own planner and guidance: at
-//! each GNC step it hands the true vehicle state out and takes back whatever
+//! each GNC step it hands the vehicle's navigation state out (the estimate in
+//! worlds with an estimator, as ArduSub publishes its EKF's; the truth
+//! otherwise) and takes back whatever
 //! setpoint the external program (the real `seaband-driver`) last sent. A
 //! velocity setpoint is tracked by the simulated vehicle's own low-level
 //! controller (as ArduSub's GUIDED mode would); a force setpoint is applied
@@ -44,8 +46,14 @@ pub enum ExternalSetpoint {
 
 /// A source of setpoints outside the simulator.
 pub trait ExternalCommand {
-    /// Called at each GNC step with the true state; returns the setpoint to
+    /// Called at each GNC step with the navigation state; returns the setpoint to
     /// apply until the next step, or `None` if nothing has arrived yet (the
     /// simulator then holds).
     fn exchange(&mut self, state: &ExternalState) -> Option<ExternalSetpoint>;
+
+    /// Whether the outside program is still steering: a run whose mission is done keeps
+    /// going (up to the world's duration) while this holds. Default: no.
+    fn still_steering(&self) -> bool {
+        false
+    }
 }

@@ -667,23 +667,26 @@ pub fn run_world(
                 nu: nav_nu,
             };
             if let Some(ext) = external.as_deref_mut() {
+                // The vehicle publishes its navigation estimate (as ArduSub publishes its
+                // EKF's), the state our own pilot flies on: the truth only in truth worlds.
                 let st = ExternalState {
                     time_s: t,
-                    position: [truth.eta[0], truth.eta[1], truth.eta[2]],
-                    heading: truth.eta[3],
-                    velocity_body: [truth.nu[0], truth.nu[1], truth.nu[2]],
-                    yaw_rate: truth.nu[3],
+                    position: [nav_eta[0], nav_eta[1], nav_eta[2]],
+                    heading: nav_eta[3],
+                    velocity_body: [nav_nu[0], nav_nu[1], nav_nu[2]],
+                    yaw_rate: nav_nu[3],
                 };
                 // Waypoint bookkeeping follows the true position.
+                let true_position = Vector3::new(truth.eta[0], truth.eta[1], truth.eta[2]);
                 while reached < built.mission.len() {
                     let wp = v3(built.mission[reached]);
-                    if (wp - v3(st.position)).norm() <= built.acceptance_radius {
+                    if (wp - true_position).norm() <= built.acceptance_radius {
                         let text = metrics.mark_reached(
                             &mut reached,
                             &built.mission,
                             t,
                             st.position,
-                            st.position,
+                            [true_position.x, true_position.y, true_position.z],
                         );
                         emit(
                             &mut events,
@@ -706,11 +709,8 @@ pub fn run_world(
                         velocity_world,
                         heading,
                     } => {
-                        target = Target::from_world(
-                            &Vector3::from(velocity_world),
-                            heading,
-                            truth.eta[3],
-                        );
+                        target =
+                            Target::from_world(&Vector3::from(velocity_world), heading, nav_eta[3]);
                     }
                     ExternalSetpoint::Force { tau } => force_override = Some(Vector4::from(tau)),
                     ExternalSetpoint::Hold => {}
@@ -1002,8 +1002,12 @@ pub fn run_world(
             cb(t, built.duration_s);
             next_progress = t + every;
         }
+        // With SIL, the GCS pops waypoints on the published estimate and may still be
+        // flying the last leg when the truth has reached it: the run waits for it to go
+        // quiet (or for the world's duration).
         if let Some(d) = done_at
             && t_after >= d + built.settle_s
+            && !external.as_deref().is_some_and(|e| e.still_steering())
         {
             sim_time = t_after;
             break;

@@ -33,14 +33,16 @@
 //! peer's first packet, so the simulator can be started before the driver.
 
 use std::io::ErrorKind;
-use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
+use mavlink::MavHeader;
 use mavlink::dialects::ardupilotmega::{
     ATTITUDE_DATA, COMMAND_ACK_DATA, HEARTBEAT_DATA, LOCAL_POSITION_NED_DATA, MavAutopilot, MavCmd,
     MavFrame, MavMessage, MavModeFlag, MavResult, MavState, MavType, PositionTargetTypemask,
 };
-use mavlink::{MavHeader, MavlinkReader};
+use seaband_link::address::{LinkAddress, parse_link_address};
+use seaband_link::codec;
 
 use crate::external::{ExternalCommand, ExternalSetpoint, ExternalState};
 
@@ -170,26 +172,16 @@ pub struct MavlinkSil {
     buf: Vec<u8>,
 }
 
-fn parse_address(text: &str) -> Result<(bool, SocketAddr), SilError> {
-    let bad = || SilError::Address(text.to_owned());
-    let (scheme, rest) = text.split_once(':').ok_or_else(bad)?;
-    let addr = rest
-        .to_socket_addrs()
-        .ok()
-        .and_then(|mut a| a.next())
-        .ok_or_else(bad)?;
-    match scheme {
-        "udpin" => Ok((true, addr)),
-        "udpout" | "udp" => Ok((false, addr)),
-        _ => Err(bad()),
-    }
-}
-
 impl MavlinkSil {
     /// Opens `address` (`udpin:HOST:PORT` binds and waits for the driver,
     /// `udpout:HOST:PORT` sends to it).
     pub fn open(address: &str, cfg: SilConfig) -> Result<Self, SilError> {
-        let (is_in, addr) = parse_address(address)?;
+        // One address notation for the driver and the SIL: seaband-link's.
+        let (is_in, addr) = match parse_link_address(address) {
+            Ok(LinkAddress::UdpIn(a)) => (true, a),
+            Ok(LinkAddress::UdpOut(a)) => (false, a),
+            Err(_) => return Err(SilError::Address(address.to_owned())),
+        };
         let sock_err = |source| SilError::Socket {
             address: address.to_owned(),
             source,
@@ -249,8 +241,7 @@ impl MavlinkSil {
                 sequence: self.sequence,
             };
             self.sequence = self.sequence.wrapping_add(1);
-            // Writing into a Vec cannot fail.
-            let _ = mavlink::write_v2_msg(&mut out, header, m);
+            out.extend_from_slice(&codec::encode(header, m, None));
         }
         if self.socket.send_to(&out, peer).is_ok() {
             self.counters.sent += msgs.len() as u64;
@@ -297,20 +288,13 @@ impl MavlinkSil {
             self.counters.wrong_address += 1;
             return true;
         }
-        let mut reader = MavlinkReader::new(&self.buf[..n]);
-        let mut frames = Vec::new();
-        let mut bad = false;
-        loop {
-            match reader.read_any_message::<MavMessage>() {
-                Ok(f) => frames.push(f),
-                Err(mavlink::error::MessageReadError::Io(_)) => break,
-                Err(_) => bad = true,
-            }
-        }
-        if frames.is_empty() || bad {
+        // The driver's decoder (seaband-link): every CRC-valid frame of the datagram.
+        let decoded = codec::decode_datagram(&self.buf[..n], None);
+        if decoded.frames.is_empty() || decoded.malformed {
             self.counters.malformed += 1;
         }
-        for (h, m) in frames {
+        for frame in decoded.frames {
+            let (h, m) = (frame.header, frame.message);
             let from_gcs = h.system_id == u32::from(self.cfg.gcs_system_id)
                 && h.component_id == self.cfg.gcs_component_id;
             if !from_gcs {
@@ -485,11 +469,17 @@ impl ExternalCommand for MavlinkSil {
             None => None,
         }
     }
+
+    /// The peer is alive (a packet within [`SilConfig::peer_timeout_s`] of wall time).
+    fn still_steering(&self) -> bool {
+        self.peer_alive()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mavlink::MavlinkReader;
     use mavlink::dialects::ardupilotmega::{
         MANUAL_CONTROL_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
     };

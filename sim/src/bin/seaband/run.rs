@@ -45,9 +45,39 @@ pub struct Args {
     /// to exercise the driver's stale-state failsafe.
     #[arg(long, value_name = "SECONDS", requires = "mavlink")]
     mavlink_stop_state_after: Option<f64>,
+    /// With `--mavlink`: the ArduSub flight mode the simulated vehicle starts in (default
+    /// GUIDED). A driver that flies `MANUAL_CONTROL` engages at once on a vehicle already
+    /// in MANUAL, instead of first switching it over the link.
+    #[arg(long, value_name = "MODE", requires = "mavlink", value_enum)]
+    mavlink_mode: Option<SilMode>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// ArduSub flight modes the SIL vehicle can start in.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SilMode {
+    /// GUIDED: velocity + yaw setpoints (`SET_POSITION_TARGET_LOCAL_NED`).
+    Guided,
+    /// MANUAL: `MANUAL_CONTROL` forces.
+    Manual,
+    /// STABILIZE: `MANUAL_CONTROL` forces (the SIL treats it as MANUAL).
+    Stabilize,
+    /// ALT_HOLD: `MANUAL_CONTROL` forces (the SIL treats it as MANUAL).
+    AltHold,
+}
+
+impl SilMode {
+    fn custom_mode(self) -> u32 {
+        use seaband_sim::sil::{MODE_ALT_HOLD, MODE_GUIDED, MODE_MANUAL, MODE_STABILIZE};
+        match self {
+            Self::Guided => MODE_GUIDED,
+            Self::Manual => MODE_MANUAL,
+            Self::Stabilize => MODE_STABILIZE,
+            Self::AltHold => MODE_ALT_HOLD,
+        }
+    }
 }
 
 pub fn main(args: Args) -> anyhow::Result<ExitCode> {
@@ -88,6 +118,9 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         Some(addr) => {
             let cfg = seaband_sim::sil::SilConfig {
                 stop_state_after_s: args.mavlink_stop_state_after,
+                initial_mode: args
+                    .mavlink_mode
+                    .map_or(seaband_sim::sil::MODE_GUIDED, SilMode::custom_mode),
                 ..Default::default()
             };
             Some(
@@ -145,6 +178,21 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         }
         if let Some(path) = &args.csv {
             println!("  time series  {}", path.display());
+        }
+        if let Some(s) = &sil {
+            let c = s.counters;
+            println!(
+                "  mavlink      {} setpoints, {} lock-step timeouts; {} datagrams: {} accepted, \
+                 {} malformed, {} unknown peer, {} wrong address, {} ignored",
+                c.setpoints,
+                c.lockstep_timeouts,
+                c.datagrams,
+                c.accepted,
+                c.malformed,
+                c.unknown_peer,
+                c.wrong_address,
+                c.ignored
+            );
         }
         println!("{}", if out.metrics.passed { "PASS" } else { "FAIL" });
     }
