@@ -6,6 +6,8 @@
 //! own small state with the physics step), and reports its velocity so the
 //! planner and the recording know it.
 
+use seaband_autopilot::wrap_angle;
+
 use crate::scenario::MotionSection;
 
 /// Where an obstacle is at an instant.
@@ -82,16 +84,6 @@ fn lerp(a: [f64; 3], b: [f64; 3], s: f64) -> [f64; 3] {
         a[1] + (b[1] - a[1]) * s,
         a[2] + (b[2] - a[2]) * s,
     ]
-}
-
-fn wrap(a: f64) -> f64 {
-    let mut a = a % core::f64::consts::TAU;
-    if a > core::f64::consts::PI {
-        a -= core::f64::consts::TAU;
-    } else if a <= -core::f64::consts::PI {
-        a += core::f64::consts::TAU;
-    }
-    a
 }
 
 impl Motion {
@@ -173,9 +165,9 @@ impl Motion {
                 return;
             }
             let psi_d = dy.atan2(dx);
-            let err = wrap(psi_d - v.psi);
+            let err = wrap_angle(psi_d - v.psi);
             let max = v.max_turn_rate * dt;
-            v.psi = wrap(v.psi + err.clamp(-max, max));
+            v.psi = wrap_angle(v.psi + err.clamp(-max, max));
             let u_d = if last {
                 v.cruise * (d / v.slowdown).min(1.0)
             } else {

@@ -45,13 +45,5 @@ pub fn rk4(s: &State, tau: &[f64; 4], tau_env: &[f64; 4], dt: f64) -> State {
     o
 }
 
-pub fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let mut x = a % t;
-    if x > std::f64::consts::PI {
-        x -= t;
-    } else if x <= -std::f64::consts::PI {
-        x += t;
-    }
-    x
-}
+/// The one angle wrap, to `(−π, π]`.
+pub use seaband_autopilot::wrap_angle as wrap;
