@@ -21,6 +21,10 @@
 //!   (the vehicle's own velocity estimates), what a controller fault gives (zero force).
 //! * [`ObstacleMirror`]: tracked obstacles kept as the planner's `ObstacleSet` under stable
 //!   ids, incrementally (the driver's obstacle table goes through it).
+//! * [`faults`]: failed thrusters (issue 16 §2): [`Pilot::set_thruster_health`] /
+//!   [`Pilot::mark_thrusters_failed`] → allocation over the working thrusters
+//!   ([`Pilot::allocate`]), the τ envelope ([`Pilot::envelope`]) and the guidance's `U_max`
+//!   capped to it ([`faults::derated_u_max`]).
 //! * [`frames`]: world ↔ body rotations and Eq. (23) in the world frame.
 //!
 //! ```
@@ -56,6 +60,7 @@
 
 extern crate alloc;
 
+pub mod faults;
 pub mod frames;
 pub mod mirror;
 mod pilot;

@@ -4,9 +4,9 @@ use alloc::vec::Vec;
 
 use nalgebra::{ComplexField, Vector3, Vector4};
 use seaband_autopilot::{
-    AutopilotError, ControlFeedback, ControlReference, Controller, GstaParams, HeadingReference,
-    HeadingReferenceParams, PiSlidingModeParams, VelocityReference, VelocityReferenceParams,
-    unwrap_towards, wrap_angle,
+    Allocation, AutopilotError, ControlFeedback, ControlReference, Controller, GstaParams,
+    HeadingReference, HeadingReferenceParams, PiSlidingModeParams, SpeedEnvelope, TauEnvelope,
+    ThrusterHealth, VelocityReference, VelocityReferenceParams, unwrap_towards, wrap_angle,
 };
 use seaband_planner::global::{Fallback, FallbackParams, FallbackReport, cold_start};
 use seaband_planner::guidance::guidance;
@@ -16,6 +16,7 @@ use seaband_planner::{
 };
 use seaband_vehicles::VehicleModel;
 
+use crate::faults::{DeratedSpeed, ThrusterFaults, derated_u_max};
 use crate::frames::{course_velocity_world, world_to_body};
 
 /// Horizontal distance (m) from the vehicle to the band's next bubble below which the course
@@ -181,6 +182,11 @@ pub enum PilotError {
         /// Why.
         source: AutopilotError,
     },
+    /// A thruster fault the pilot cannot take: an index out of range, invalid numbers, or a
+    /// vehicle without a fault-tolerant allocator (e.g. more than
+    /// [`seaband_autopilot::MAX_THRUSTERS`] thrusters).
+    #[error("thruster fault: {0}")]
+    Thruster(AutopilotError),
 }
 
 fn autopilot(what: &'static str) -> impl Fn(AutopilotError) -> PilotError {
@@ -200,9 +206,19 @@ fn autopilot(what: &'static str) -> impl Fn(AutopilotError) -> PilotError {
 ///   read it; `AccelerationSource::Feedback` does.)
 /// * **Faults.** A controller error gives zero force for that step (neutral), not the last
 ///   force.
+/// * **Failed thrusters** (issue 16 §2; [`crate::faults`]). Told of a failure
+///   ([`Pilot::set_thruster_health`]), the pilot allocates over the working thrusters
+///   ([`Pilot::allocate`]), reports the τ envelope they leave ([`Pilot::envelope`]) and
+///   flies the guidance with `U_max` capped to it ([`crate::faults::derated_u_max`]:
+///   `min(U_max, 0.8 · s_min)`, never below `U_min`).
 #[derive(Debug, Clone)]
 pub struct Pilot {
     config: PilotConfig,
+    /// The guidance parameters flown: `config.guidance` with `U_max` derated after a
+    /// thruster failure.
+    guidance: GuidanceParams,
+    /// `None` for a vehicle the fault-tolerant allocator cannot handle.
+    thrusters: Option<ThrusterFaults>,
     band: Option<Band>,
     fallback: Option<Fallback>,
     done: bool,
@@ -253,6 +269,8 @@ impl Pilot {
         HeadingReference::new(config.heading_reference, 0.0)
             .map_err(autopilot("the heading reference"))?;
         Ok(Self {
+            guidance: config.guidance.clone(),
+            thrusters: ThrusterFaults::new(model).ok(),
             config,
             band: None,
             fallback: None,
@@ -268,6 +286,95 @@ impl Pilot {
     /// The configuration.
     pub fn config(&self) -> &PilotConfig {
         &self.config
+    }
+
+    /// The guidance parameters flown: the configuration's, with `U_max` derated while a
+    /// thruster has failed ([`crate::faults::derated_u_max`]).
+    pub fn guidance_params(&self) -> &GuidanceParams {
+        &self.guidance
+    }
+
+    /// Sets the health of thruster `thruster` (index in the vehicle file's order): the
+    /// allocation, the envelope and the guidance's `U_max` follow at once.
+    ///
+    /// # Errors
+    /// [`PilotError::Thruster`]: an index out of range, invalid numbers (a non-finite stuck
+    /// force, a fraction outside `[0, 1]`), or no fault-tolerant allocator for this vehicle.
+    /// Nothing changes then.
+    pub fn set_thruster_health(
+        &mut self,
+        thruster: usize,
+        health: ThrusterHealth,
+    ) -> Result<(), PilotError> {
+        let t = self.thrusters.as_mut().ok_or_else(|| {
+            PilotError::Thruster(AutopilotError::Model(
+                "this vehicle has no fault-tolerant allocator (1 to 12 thrusters, every DOF)"
+                    .into(),
+            ))
+        })?;
+        t.set_health(thruster, health)
+            .map_err(PilotError::Thruster)?;
+        self.guidance = t.guidance(&self.config.guidance);
+        Ok(())
+    }
+
+    /// Marks the thrusters `failed` dead (indexes in the vehicle file's order), the others
+    /// healthy. All indexes are checked first: on an error nothing changes.
+    ///
+    /// # Errors
+    /// [`PilotError::Thruster`], as [`Pilot::set_thruster_health`].
+    pub fn mark_thrusters_failed(&mut self, failed: &[usize]) -> Result<(), PilotError> {
+        let m = self.thruster_health().len();
+        if let Some(&j) = failed.iter().find(|&&j| j >= m) {
+            return Err(PilotError::Thruster(AutopilotError::InvalidInput {
+                field: "thruster",
+                reason: alloc::format!("thruster index {j} out of range ({m} thrusters)"),
+            }));
+        }
+        if let Some(t) = self.thrusters.as_mut() {
+            t.reset();
+        }
+        for &j in failed {
+            self.set_thruster_health(j, ThrusterHealth::Dead)?;
+        }
+        if failed.is_empty() {
+            self.guidance = self.config.guidance.clone();
+        }
+        Ok(())
+    }
+
+    /// The health of every thruster as the pilot knows it (empty without a fault-tolerant
+    /// allocator).
+    pub fn thruster_health(&self) -> &[ThrusterHealth] {
+        self.thrusters
+            .as_ref()
+            .map_or(&[], |t| t.allocator().health())
+    }
+
+    /// The achievable τ per axis with the thrusters' health.
+    pub fn envelope(&self) -> Option<&TauEnvelope> {
+        self.thrusters.as_ref().map(ThrusterFaults::envelope)
+    }
+
+    /// The steady speeds the working thrusters allow under the nominal model's damping.
+    pub fn speed_envelope(&self) -> Option<&SpeedEnvelope> {
+        self.thrusters.as_ref().map(ThrusterFaults::speeds)
+    }
+
+    /// How `U_max` is derated now ([`crate::faults::derated_u_max`]); `None` while every
+    /// thruster is healthy (or without an allocator).
+    pub fn derated_speed(&self) -> Option<DeratedSpeed> {
+        self.thrusters
+            .as_ref()
+            .filter(|t| t.any_fault())
+            .map(|t| derated_u_max(&self.config.guidance, t.speeds()))
+    }
+
+    /// Allocates `tau` (N, N·m) over the working thrusters: their forces and the τ they
+    /// produce (box-constrained least squares, [`seaband_autopilot::ThrustAllocator`]);
+    /// `None` without an allocator.
+    pub fn allocate(&self, tau: &Vector4<f64>) -> Option<Allocation> {
+        self.thrusters.as_ref().map(|t| t.allocator().allocate(tau))
     }
 
     /// A new mission from the vehicle at `position` (m, NED) with heading `heading` (rad): a
@@ -440,13 +547,7 @@ impl Pilot {
                 ..hold(PilotStatus::Done)
             };
         }
-        let g = guidance(
-            &self.config.guidance,
-            band.params(),
-            band.bubbles(),
-            p,
-            nav.eta[3],
-        );
+        let g = guidance(&self.guidance, band.params(), band.bubbles(), p, nav.eta[3]);
         // ψ_d = χ_d (Sec. 4.1); the course is undefined with the next bubble straight above
         // or below: keep the last heading then.
         let next = band.bubbles().get(1).map(|b| b.center - p);
@@ -763,5 +864,68 @@ mod tests {
             (steady[0] - accelerating[0]).abs() > 1e-6,
             "{steady:?} vs {accelerating:?}"
         );
+    }
+
+    #[test]
+    fn a_failed_thruster_lowers_u_max_and_the_allocation_avoids_it() {
+        let mut cfg = config(ControllerConfig::Gsta(GstaParams::field()));
+        cfg.guidance = GuidanceParams::simulation(); // U_max 0.5 m/s
+        let model = seaband_vehicles::builtin::argus_mini();
+        let mut healthy = Pilot::new(cfg.clone(), &model).unwrap();
+        let mut broken = Pilot::new(cfg, &model).unwrap();
+        assert_eq!(broken.derated_speed(), None);
+        assert_eq!(broken.guidance_params(), &broken.config().guidance);
+        let before = *broken.envelope().unwrap();
+        broken.mark_thrusters_failed(&[0]).unwrap();
+        assert_eq!(broken.thruster_health()[0], ThrusterHealth::Dead);
+        let after = *broken.envelope().unwrap();
+        assert!(after.max[0] < before.max[0]);
+        let d = broken.derated_speed().unwrap();
+        assert!(d.u_max < 0.5 && d.u_max >= 0.1, "{d:?}");
+        assert_eq!(broken.guidance_params().u_max, d.u_max);
+        assert_eq!(broken.config().guidance.u_max, 0.5);
+
+        // Far from the waypoint in open water Eq. (26) asks for U_max: the healthy pilot
+        // 0.5 m/s, the broken one the derated U_max.
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        let goal = [Vec3::new(40.0, 0.0, 5.0)];
+        healthy.set_mission(p, 0.0, &goal).unwrap();
+        broken.set_mission(p, 0.0, &goal).unwrap();
+        let free = ObstacleSet::new();
+        let h = healthy.step(0.1, &nav(p, 0.0), &free, &Seafloor::None);
+        let b = broken.step(0.1, &nav(p, 0.0), &free, &Seafloor::None);
+        let (hs, bs) = (
+            h.plan.guidance.unwrap().speed,
+            b.plan.guidance.unwrap().speed,
+        );
+        assert!((hs - 0.5).abs() < 1e-12, "{hs}");
+        assert!((bs - d.u_max).abs() < 1e-12, "{bs} vs {d:?}");
+
+        // The allocation leaves the dead thruster at 0 N and gives what the others can.
+        let tau = b.control.tau.unwrap();
+        let a = broken.allocate(&tau).unwrap();
+        assert_eq!(a.produced[0], 0.0);
+        assert!(a.tau.iter().all(|x| x.is_finite()));
+
+        // Back to healthy: the configuration's U_max again.
+        broken.mark_thrusters_failed(&[]).unwrap();
+        assert_eq!(broken.derated_speed(), None);
+        assert_eq!(broken.guidance_params().u_max, 0.5);
+    }
+
+    #[test]
+    fn a_thruster_index_out_of_range_is_refused_and_changes_nothing() {
+        let mut pilot = pilot(ControllerConfig::None);
+        pilot.mark_thrusters_failed(&[1]).unwrap();
+        let err = pilot.mark_thrusters_failed(&[0, 6]).unwrap_err();
+        assert!(alloc::format!("{err}").contains("6"), "{err}");
+        assert_eq!(pilot.thruster_health()[1], ThrusterHealth::Dead);
+        assert_eq!(pilot.thruster_health()[0], ThrusterHealth::Healthy);
+        assert!(
+            pilot
+                .set_thruster_health(2, ThrusterHealth::Degraded { fraction: 1.5 })
+                .is_err()
+        );
+        assert_eq!(pilot.thruster_health()[2], ThrusterHealth::Healthy);
     }
 }
