@@ -20,7 +20,9 @@
 //! ([`seaband_gnc::course_velocity_world`]).
 
 use nalgebra::Vector3;
-use seaband_autopilot::{GstaParams, HeadingReferenceParams, VelocityReferenceParams};
+use seaband_autopilot::{
+    GstaParams, HeadingReferenceParams, ThrusterHealth, VelocityReferenceParams,
+};
 use seaband_gnc::{
     ControllerConfig, NavState, ObstacleMirror, Pilot, PilotConfig, PilotError, PilotStatus,
     Target, Track, TrackedShape,
@@ -45,6 +47,20 @@ pub enum NavConfigError {
     /// The pilot (its controller for the vehicle model, its reference models).
     #[error("the pilot: {0}")]
     Pilot(#[from] PilotError),
+    /// `[vehicle] failed_motors` names a thruster the vehicle does not have.
+    #[error(
+        "[vehicle] failed_motors: motor {index} is out of range: the vehicle `{vehicle}` has \
+         {count} thrusters (indexes 0 to {last}, in the vehicle file's order)",
+        last = .count.saturating_sub(1)
+    )]
+    FailedMotor {
+        /// The index given.
+        index: usize,
+        /// The vehicle's name.
+        vehicle: String,
+        /// How many thrusters it has.
+        count: usize,
+    },
 }
 
 /// Band parameters from the config: the preset, the overrides, and the
@@ -132,9 +148,51 @@ impl BandNavigator {
         })
     }
 
-    /// From the config ([`pilot_config`]) for the vehicle `model`.
+    /// From the config ([`pilot_config`]) for the vehicle `model`, with the thrusters of
+    /// `[vehicle] failed_motors` marked dead ([`Pilot::mark_thrusters_failed`]).
     pub fn from_config(cfg: &DriverConfig, model: &VehicleModel) -> Result<Self, NavConfigError> {
-        Ok(Self::new(pilot_config(cfg)?, model)?)
+        let count = model.thrusters.len();
+        if let Some(&index) = cfg.vehicle.failed_motors.iter().find(|&&j| j >= count) {
+            return Err(NavConfigError::FailedMotor {
+                index,
+                vehicle: model.name.clone(),
+                count,
+            });
+        }
+        let mut nav = Self::new(pilot_config(cfg)?, model)?;
+        nav.pilot
+            .mark_thrusters_failed(&cfg.vehicle.failed_motors)?;
+        Ok(nav)
+    }
+
+    /// One line on the failed thrusters and what they cost (`None` while all are healthy):
+    /// the τ envelope's surge and heave ranges and the derated `U_max`.
+    pub fn fault_summary(&self) -> Option<String> {
+        let d = self.pilot.derated_speed()?;
+        let dead: Vec<usize> = self
+            .pilot
+            .thruster_health()
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| **h != ThrusterHealth::Healthy)
+            .map(|(j, _)| j)
+            .collect();
+        let env = self.pilot.envelope()?;
+        Some(format!(
+            "failed motors {dead:?}: envelope X [{:.0}, {:.0}] N, Z [{:.0}, {:.0}] N; \
+             U_max {:.3} -> {:.3} m/s{}",
+            env.min[0],
+            env.max[0],
+            env.min[2],
+            env.max[2],
+            self.pilot.config().guidance.u_max,
+            d.u_max,
+            if d.below_u_min {
+                " (below U_min: the vehicle cannot hold U_min with the margin)"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// The pilot.
@@ -209,8 +267,17 @@ impl Navigator for BandNavigator {
         }
     }
 
+    /// With failed thrusters the controller's τ is cut to what the working ones produce
+    /// ([`Pilot::allocate`]) before it goes to ArduSub, and the controller is told
+    /// ([`Pilot::report_applied`], the GSTA's anti-windup); healthy, τ goes out as is.
     fn force(&mut self, dt: f64, nav: &NavState, target: &Target) -> Option<[f64; 4]> {
-        let tau = self.pilot.control(dt, nav, target).tau?;
+        let mut tau = self.pilot.control(dt, nav, target).tau?;
+        if self.pilot.derated_speed().is_some()
+            && let Some(a) = self.pilot.allocate(&tau)
+        {
+            tau = a.tau;
+            self.pilot.report_applied(&tau);
+        }
         Some([tau[0], tau[1], tau[2], tau[3]])
     }
 
@@ -317,6 +384,88 @@ mod tests {
             &Target::from_world(&Vector3::new(0.2, 0.0, 0.0), 0.0, 0.0),
         );
         assert!(tau.is_some_and(|t| t[0] > 0.0), "{tau:?}");
+    }
+
+    /// `[vehicle] failed_motors`: the pilot knows the thruster is dead, flies a lower `U_max`
+    /// (the rule of `seaband_gnc::faults::derated_u_max`), and in `MANUAL_CONTROL` asks
+    /// ArduSub only for the τ the working thrusters give; an index beyond the vehicle's
+    /// thrusters is refused with a clear message.
+    #[test]
+    fn failed_motors_derate_the_pilot_and_are_range_checked() {
+        let model = seaband_vehicles::builtin::argus_mini();
+        let with = |motors: &str, extra: &str| {
+            let text = CFG
+                .replace(
+                    "urdf = \"v.urdf\"",
+                    &format!("urdf = \"v.urdf\"\nfailed_motors = {motors}"),
+                )
+                .replace(
+                    "[link]",
+                    &format!("[guidance]\npreset = \"simulation\"\n[link]{extra}"),
+                );
+            DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap()
+        };
+        let healthy = BandNavigator::from_config(&with("[]", ""), &model).unwrap();
+        assert_eq!(healthy.pilot().guidance_params().u_max, 0.5);
+        assert_eq!(healthy.fault_summary(), None);
+
+        let broken = BandNavigator::from_config(&with("[0]", ""), &model).unwrap();
+        assert_eq!(broken.pilot().thruster_health()[0], ThrusterHealth::Dead);
+        let u = broken.pilot().guidance_params().u_max;
+        assert!((0.1..0.5).contains(&u), "{u}");
+        let summary = broken.fault_summary().unwrap();
+        assert!(summary.contains("failed motors [0]"), "{summary}");
+
+        // The open-water step asks for the derated U_max.
+        let mut broken = broken;
+        let p = Vector3::new(0.0, 0.0, 5.0);
+        broken.set_mission(p, 0.0, &[Vector3::new(40.0, 0.0, 5.0)]);
+        let out = broken.step(0.1, &at(p, 0.0), &ObstacleTable::default());
+        assert!((out.speed - u).abs() < 1e-12, "{} vs {u}", out.speed);
+        let v = Vector3::from(out.velocity_world).norm();
+        assert!((v - u).abs() < 1e-12, "{v}");
+
+        // Out of range: the vehicle has 6 thrusters.
+        let e = BandNavigator::from_config(&with("[1, 6]", ""), &model)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("motor 6 is out of range") && e.contains("6 thrusters (indexes 0 to 5"),
+            "{e}"
+        );
+
+        // MANUAL_CONTROL: a surge demand beyond the broken envelope is cut to what the five
+        // working thrusters produce (thruster 0 at 0 N); the healthy vehicle sends it as is.
+        let manual = |motors| {
+            with(
+                motors,
+                "\ncommand = \"manual_control\"\nmanual_control_full_scale = [40.0, 40.0, 35.0, 10.0]",
+            )
+        };
+        let mut broken = BandNavigator::from_config(&manual("[0]"), &model).unwrap();
+        let mut healthy = BandNavigator::from_config(&manual("[]"), &model).unwrap();
+        let fast = Target::from_world(&Vector3::new(3.0, 0.0, 0.0), 0.0, 0.0);
+        // The vehicle does not move: the reference ramps up and the GSTA's integral grows.
+        let (mut demand, mut sent) = ([0.0; 4], [0.0; 4]);
+        for _ in 0..100 {
+            demand = healthy.force(0.1, &at(p, 0.0), &fast).unwrap();
+            sent = broken.force(0.1, &at(p, 0.0), &fast).unwrap();
+        }
+        let x_max = broken.pilot().envelope().unwrap().max[0];
+        assert!(demand[0] > x_max, "{demand:?} vs X_max {x_max}");
+        assert!(
+            sent[0] > 0.0 && sent[0] < demand[0],
+            "{sent:?} vs {demand:?}"
+        );
+        let again = broken
+            .pilot()
+            .allocate(&nalgebra::Vector4::from(sent))
+            .unwrap();
+        assert_eq!(again.produced[0], 0.0);
+        for (a, s) in again.tau.iter().zip(sent) {
+            assert!((a - s).abs() < 1e-6 * (1.0 + s.abs()), "{again:?}");
+        }
     }
 
     fn ball(x: f64) -> TrackedObstacle {

@@ -92,6 +92,14 @@ pub struct VehicleSection {
     /// config file). The key is `model`, as in world files; `urdf` is its alias.
     #[serde(alias = "urdf")]
     pub model: PathBuf,
+    /// Thrusters known to have failed (dead), as indexes in the vehicle file's thruster
+    /// order from 0 (as `thruster` in a world's `[[faults]]`; not ArduSub's 1-based
+    /// `MOTORn` numbering). The pilot then allocates over the others, and the guidance's
+    /// `U_max` is capped to what they can hold (`seaband_gnc::faults`). Default none;
+    /// duplicates are refused here, indexes beyond the vehicle's thrusters when the vehicle
+    /// file is loaded.
+    #[serde(default)]
+    pub failed_motors: Vec<usize>,
 }
 
 /// A named parameter set of the paper.
@@ -598,6 +606,20 @@ impl DriverConfig {
                 Err(bad(field, format!("must be finite and > 0, got {v}")))
             }
         };
+        let failed = &self.vehicle.failed_motors;
+        if let Some((k, j)) = failed
+            .iter()
+            .enumerate()
+            .find(|(k, j)| failed[..*k].contains(j))
+        {
+            return Err(bad(
+                "vehicle.failed_motors",
+                format!(
+                    "motor {j} is listed twice (entries {} and {k})",
+                    failed.iter().position(|x| x == j).unwrap_or(0)
+                ),
+            ));
+        }
         let non_negative = |field: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
@@ -881,6 +903,11 @@ mod tests {
                 "[link]",
                 "[obstacles]\nbind = \"127.0.0.1:1\"\n[link]",
                 "obstacles.allowed_sources",
+            ),
+            (
+                "urdf = \"argus.urdf\"",
+                "urdf = \"argus.urdf\"\nfailed_motors = [2, 0, 2]",
+                "vehicle.failed_motors",
             ),
         ];
         for (from, to, field) in cases {

@@ -94,17 +94,30 @@ pub struct RunSummary {
     pub link: LinkCounters,
 }
 
-/// Checks everything `cfg` names (the vehicle URDF, the planner parameters,
-/// the world file, the signing key, the geodetic origin) without opening
-/// sockets; returns the number of virtual obstacles.
-pub fn check_config(cfg: &DriverConfig) -> Result<usize, RunError> {
+/// What [`check_config`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigCheck {
+    /// The number of virtual obstacles.
+    pub virtual_obstacles: usize,
+    /// The failed motors and what they cost ([`band_nav::BandNavigator::fault_summary`]),
+    /// `None` while all are healthy.
+    pub faults: Option<String>,
+}
+
+/// Checks everything `cfg` names (the vehicle URDF, its failed motors, the planner
+/// parameters, the world file, the signing key, the geodetic origin) without opening
+/// sockets.
+pub fn check_config(cfg: &DriverConfig) -> Result<ConfigCheck, RunError> {
     let model = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
-    band_nav::BandNavigator::from_config(cfg, &model)?;
+    let nav = band_nav::BandNavigator::from_config(cfg, &model)?;
     driver::signing_config(cfg).map_err(DriverError::Key)?;
     driver::origin_frame(cfg).map_err(DriverError::Origin)?;
-    Ok(match &cfg.obstacles.world {
-        Some(w) => world_obstacles::load(&cfg.resolve(w))?.len(),
-        None => 0,
+    Ok(ConfigCheck {
+        virtual_obstacles: match &cfg.obstacles.world {
+            Some(w) => world_obstacles::load(&cfg.resolve(w))?.len(),
+            None => 0,
+        },
+        faults: nav.fault_summary(),
     })
 }
 
@@ -116,6 +129,9 @@ pub fn run_from_config(
 ) -> Result<RunSummary, RunError> {
     let vehicle = seaband_vehicles::load_urdf(cfg.resolve(&cfg.vehicle.model))?;
     let nav = band_nav::BandNavigator::from_config(&cfg, &vehicle)?;
+    if let Some(line) = nav.fault_summary() {
+        println!("seaband-driver: {line}");
+    }
     let virtual_obstacles = match &cfg.obstacles.world {
         Some(w) => world_obstacles::load(&cfg.resolve(w))?,
         None => Vec::new(),

@@ -62,13 +62,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Validate { config } => {
             let cfg = DriverConfig::load(&config)?;
-            let n = seaband_driver::check_config(&cfg)?;
+            let check = seaband_driver::check_config(&cfg)?;
             println!(
-                "{}: ok ({} waypoints, {n} virtual obstacles, link {})",
+                "{}: ok ({} waypoints, {} virtual obstacles, link {})",
                 config.display(),
                 cfg.mission.waypoints.len(),
+                check.virtual_obstacles,
                 cfg.link.address
             );
+            if let Some(line) = check.faults {
+                println!("{line}");
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Run { config, max_time_s } => {
