@@ -28,10 +28,13 @@ use seaband_gnc::{
     Target, Track, TrackedShape,
 };
 use seaband_planner::global::FallbackParams;
-use seaband_planner::{BandParams, BandStatus, GuidanceParams, ObstacleSet, Seafloor, SpeedLaw};
+use seaband_planner::{
+    BandParams, BandStatus, GuidanceParams, ObstacleMotion, ObstacleSet, Prediction, Seafloor,
+    SpeedLaw,
+};
 use seaband_vehicles::VehicleModel;
 
-use crate::config::{CommandMode, DriverConfig, Preset};
+use crate::config::{CommandMode, DriverConfig, ObstacleMotionChoice, Preset};
 use crate::feeds::{ObstacleTable, ShapeMsg, TrackedObstacle};
 use crate::navigator::{NavOutput, NavStatus, Navigator};
 
@@ -86,6 +89,13 @@ pub fn band_params(cfg: &DriverConfig) -> Result<BandParams, seaband_planner::Pa
     set(&mut b.d_safe, p.d_safe);
     set(&mut b.d_ol, p.d_ol);
     b.acceptance_radius = cfg.mission.acceptance_radius_m;
+    b.obstacle_motion = match p.obstacle_motion {
+        ObstacleMotionChoice::Static => ObstacleMotion::Static,
+        // Arrival times from the guidance law the pilot flies (its speed law, U_min, U_max).
+        ObstacleMotionChoice::Predict => {
+            ObstacleMotion::Predict(Prediction::from_guidance(&guidance_params(cfg)?))
+        }
+    };
     b.validate()?;
     Ok(b)
 }
@@ -466,6 +476,83 @@ mod tests {
         for (a, s) in again.tau.iter().zip(sent) {
             assert!((a - s).abs() < 1e-6 * (1.0 + s.abs()), "{again:?}");
         }
+    }
+
+    /// Issue 12 §2: the obstacle feed's `velocity` reaches the band. A ball 6 m to the side
+    /// of a straight leg, heading for it at 0.25 m/s, crosses the route after ~24 s, about
+    /// when the vehicle (at the field preset's U_max = 0.25 m/s) gets there. The paper's band
+    /// (`obstacle_motion = "static"`) sees it 5 m off the route whatever its velocity; the
+    /// velocity-aware band (`"predict"`) gives way where their paths will meet.
+    #[test]
+    fn the_feed_velocity_bends_the_velocity_aware_band() {
+        let model = seaband_vehicles::builtin::argus_mini();
+        let start = Vector3::new(0.0, 0.0, 5.0);
+        let goal = Vector3::new(20.0, 0.0, 5.0);
+        let band_after = |motion: &str, velocity: Vector3<f64>| {
+            let text = CFG.replace(
+                "[link]",
+                &format!("[planner]\nobstacle_motion = \"{motion}\"\n[link]"),
+            );
+            let cfg = DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap();
+            let mut nav = BandNavigator::from_config(&cfg, &model).unwrap();
+            nav.set_mission(start, 0.0, &[goal]);
+            let mut table = ObstacleTable::default();
+            let mut o = ball(6.0);
+            o.position = Vector3::new(6.0, -6.0, 5.0);
+            o.velocity = velocity;
+            table.apply(crate::feeds::ObstacleUpdate::Upsert("O1".into(), o));
+            let mut out = None;
+            for _ in 0..30 {
+                out = Some(nav.step(0.1, &at(start, 0.0), &table));
+            }
+            let id = nav.mirror.id(&"O1".to_string()).unwrap();
+            assert_eq!(nav.obstacle_set().get(id).unwrap().velocity, velocity);
+            (out.unwrap(), nav.pilot().band_xyzr())
+        };
+        let off_line = |band: &[[f64; 4]]| band.iter().map(|b| b[1].abs()).fold(0.0, f64::max);
+        let moving = Vector3::new(0.0, 0.25, 0.0);
+        let (_, static_moving) = band_after("static", moving);
+        let (_, static_still) = band_after("static", Vector3::zeros());
+        let (_, predict_still) = band_after("predict", Vector3::zeros());
+        let (out, predict_moving) = band_after("predict", moving);
+        // The paper's band ignores the velocity: the same band either way (the ball 5 m off
+        // the route bends it by 0.09 m).
+        assert_eq!(static_moving, static_still);
+        assert!(off_line(&static_still) < 0.2, "{static_still:?}");
+        // The velocity-aware band on a ball at rest is the paper's band.
+        assert_eq!(predict_still, static_still);
+        // On the moving ball it gives way where their paths meet (around x = 6 m), passing
+        // behind it (−y, where the ball comes from): 1.3 m off the line.
+        let most = predict_moving
+            .iter()
+            .max_by(|a, b| a[1].abs().total_cmp(&b[1].abs()))
+            .unwrap();
+        assert!(most[1] < -1.0, "{predict_moving:?}");
+        assert!((most[0] - 6.0).abs() < 2.0, "{most:?}");
+        assert!(out.velocity_world.iter().all(|v| v.is_finite()));
+
+        // Exactly the planner's velocity-aware band on the same ball with the same velocity:
+        // the feed's velocity goes through the table and the mirror unchanged.
+        let text = CFG.replace("[link]", "[planner]\nobstacle_motion = \"predict\"\n[link]");
+        let cfg = DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap();
+        let params = band_params(&cfg).unwrap();
+        assert!(matches!(params.obstacle_motion, ObstacleMotion::Predict(p)
+            if p.u_max == GuidanceParams::field().u_max));
+        let mut set = ObstacleSet::new();
+        set.insert(
+            seaband_planner::Obstacle::ball(Vector3::new(6.0, -6.0, 5.0), 1.0)
+                .with_velocity(moving),
+        );
+        let mut band = seaband_planner::Band::new(params, start, &[goal]).unwrap();
+        for _ in 0..30 {
+            band.update(start, &set, &Seafloor::None);
+        }
+        let direct: Vec<[f64; 4]> = band
+            .bubbles()
+            .iter()
+            .map(|b| [b.center.x, b.center.y, b.center.z, b.radius])
+            .collect();
+        assert_eq!(predict_moving, direct);
     }
 
     fn ball(x: f64) -> TrackedObstacle {

@@ -138,6 +138,25 @@ pub struct PlannerSection {
     pub d_safe: Option<f64>,
     /// Override of `d_ol`, the bubble overlap distance of Eq. (22) (m).
     pub d_ol: Option<f64>,
+    /// How the band treats the obstacles' velocities (issue 12): `static` (default, the
+    /// paper's band: every obstacle where it is now, the feed's `velocity` ignored) or
+    /// `predict` (the velocity-aware band: each bubble sees the volume an obstacle sweeps at
+    /// its fed `velocity` over the bubble's arrival-time window, timed by the guidance's speed
+    /// law and `U_min`/`U_max`; `seaband_planner::ObstacleMotion::Predict`).
+    #[serde(default)]
+    pub obstacle_motion: ObstacleMotionChoice,
+}
+
+/// `[planner] obstacle_motion`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleMotionChoice {
+    /// The paper's band: velocities ignored.
+    #[default]
+    Static,
+    /// The velocity-aware band of issue 12: the feed's velocities predict where each bubble
+    /// meets the obstacles.
+    Predict,
 }
 
 /// `[guidance]`: the speed law of Eq. (26) (or Eq. (32) with the lab preset).

@@ -70,7 +70,7 @@ pub use frames::{body_to_world, course_velocity_world, world_to_body};
 pub use mirror::{ObstacleMirror, Track, TrackedShape};
 pub use pilot::{
     Control, ControllerConfig, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot, PilotConfig, PilotError,
-    PilotOutput, PilotStatus, Plan, Target,
+    PilotOutput, PilotStatus, Plan, THRUSTER_FAULT, Target,
 };
 pub use seaband_autopilot::{unwrap_towards, wrap_angle};
 pub use stats::DurationHistogram;

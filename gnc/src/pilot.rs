@@ -11,8 +11,8 @@ use seaband_autopilot::{
 use seaband_planner::global::{Fallback, FallbackParams, FallbackReport, cold_start};
 use seaband_planner::guidance::guidance;
 use seaband_planner::{
-    Band, BandError, BandParams, BandStatus, GuidanceOutput, GuidanceParams, ObstacleSet,
-    ParamsError, Seafloor, UpdateReport, Vec3,
+    Band, BandError, BandParams, BandStatus, GuidanceOutput, GuidanceParams, ObstacleMotion,
+    ObstacleSet, ParamsError, Seafloor, UpdateReport, Vec3,
 };
 use seaband_vehicles::VehicleModel;
 
@@ -182,11 +182,19 @@ pub enum PilotError {
         /// Why.
         source: AutopilotError,
     },
-    /// A thruster fault the pilot cannot take: an index out of range, invalid numbers, or a
-    /// vehicle without a fault-tolerant allocator (e.g. more than
-    /// [`seaband_autopilot::MAX_THRUSTERS`] thrusters).
-    #[error("thruster fault: {0}")]
-    Thruster(AutopilotError),
+}
+
+/// A thruster fault the pilot cannot take (an index out of range, invalid numbers, or a
+/// vehicle without a fault-tolerant allocator, e.g. more than
+/// [`seaband_autopilot::MAX_THRUSTERS`] thrusters): [`PilotError::Autopilot`] with `what` =
+/// this.
+pub const THRUSTER_FAULT: &str = "thruster fault";
+
+fn thruster_error(source: AutopilotError) -> PilotError {
+    PilotError::Autopilot {
+        what: THRUSTER_FAULT,
+        source,
+    }
 }
 
 fn autopilot(what: &'static str) -> impl Fn(AutopilotError) -> PilotError {
@@ -298,7 +306,7 @@ impl Pilot {
     /// allocation, the envelope and the guidance's `U_max` follow at once.
     ///
     /// # Errors
-    /// [`PilotError::Thruster`]: an index out of range, invalid numbers (a non-finite stuck
+    /// [`PilotError::Autopilot`] with `what` = [`THRUSTER_FAULT`]: an index out of range, invalid numbers (a non-finite stuck
     /// force, a fraction outside `[0, 1]`), or no fault-tolerant allocator for this vehicle.
     /// Nothing changes then.
     pub fn set_thruster_health(
@@ -307,26 +315,48 @@ impl Pilot {
         health: ThrusterHealth,
     ) -> Result<(), PilotError> {
         let t = self.thrusters.as_mut().ok_or_else(|| {
-            PilotError::Thruster(AutopilotError::Model(
+            thruster_error(AutopilotError::Model(
                 "this vehicle has no fault-tolerant allocator (1 to 12 thrusters, every DOF)"
                     .into(),
             ))
         })?;
-        t.set_health(thruster, health)
-            .map_err(PilotError::Thruster)?;
+        t.set_health(thruster, health).map_err(thruster_error)?;
         self.guidance = t.guidance(&self.config.guidance);
+        self.retime_band();
         Ok(())
+    }
+
+    /// The band's parameters as flown: the configuration's, with the velocity-aware band's
+    /// arrival-time model ([`seaband_planner::Prediction`], issue 12) at the derated `U_max`
+    /// while a thruster has failed, so the band times its bubbles at the speed the guidance
+    /// will really ask for.
+    pub fn band_params(&self) -> BandParams {
+        let mut b = self.config.band.clone();
+        if let ObstacleMotion::Predict(p) = &mut b.obstacle_motion {
+            p.u_max = p.u_max.min(self.guidance.u_max).max(p.u_min);
+        }
+        b
+    }
+
+    fn retime_band(&mut self) {
+        let params = self.band_params();
+        if let Some(band) = self.band.as_mut()
+            && band.params() != &params
+        {
+            // Valid: the configuration's, with U_max lowered inside [U_min, U_max].
+            let _ = band.set_params(params);
+        }
     }
 
     /// Marks the thrusters `failed` dead (indexes in the vehicle file's order), the others
     /// healthy. All indexes are checked first: on an error nothing changes.
     ///
     /// # Errors
-    /// [`PilotError::Thruster`], as [`Pilot::set_thruster_health`].
+    /// [`PilotError::Autopilot`] with `what` = [`THRUSTER_FAULT`], as [`Pilot::set_thruster_health`].
     pub fn mark_thrusters_failed(&mut self, failed: &[usize]) -> Result<(), PilotError> {
         let m = self.thruster_health().len();
         if let Some(&j) = failed.iter().find(|&&j| j >= m) {
-            return Err(PilotError::Thruster(AutopilotError::InvalidInput {
+            return Err(thruster_error(AutopilotError::InvalidInput {
                 field: "thruster",
                 reason: alloc::format!("thruster index {j} out of range ({m} thrusters)"),
             }));
@@ -339,6 +369,7 @@ impl Pilot {
         }
         if failed.is_empty() {
             self.guidance = self.config.guidance.clone();
+            self.retime_band();
         }
         Ok(())
     }
@@ -388,7 +419,7 @@ impl Pilot {
     ) -> Result<(), PilotError> {
         self.band = None;
         self.done = false;
-        let band = Band::new(self.config.band.clone(), position, waypoints)?;
+        let band = Band::new(self.band_params(), position, waypoints)?;
         self.fallback = match &self.config.fallback {
             Some(p) => Some(
                 Fallback::new(p.clone()).map_err(|source| PilotError::Params {
@@ -433,7 +464,7 @@ impl Pilot {
             source,
         })?;
         let cold = cold_start(
-            self.config.band.clone(),
+            self.band_params(),
             &params,
             position,
             waypoints,
@@ -927,5 +958,35 @@ mod tests {
                 .is_err()
         );
         assert_eq!(pilot.thruster_health()[2], ThrusterHealth::Healthy);
+    }
+
+    /// The velocity-aware band times its bubbles at the U_max the guidance flies: derated
+    /// after a thruster failure, also for a band already flying.
+    #[test]
+    fn the_predicting_band_is_retimed_to_the_derated_u_max() {
+        let mut cfg = config(ControllerConfig::None);
+        cfg.guidance = GuidanceParams::simulation();
+        cfg.band.obstacle_motion =
+            ObstacleMotion::Predict(seaband_planner::Prediction::from_guidance(&cfg.guidance));
+        let mut pilot = Pilot::new(cfg, &seaband_vehicles::builtin::argus_mini()).unwrap();
+        let p = Vec3::new(0.0, 0.0, 5.0);
+        pilot
+            .set_mission(p, 0.0, &[Vec3::new(30.0, 0.0, 5.0)])
+            .unwrap();
+        let u_max = |pilot: &Pilot| match pilot.band().unwrap().params().obstacle_motion {
+            ObstacleMotion::Predict(pr) => pr.u_max,
+            ObstacleMotion::Static => panic!("static"),
+        };
+        assert_eq!(u_max(&pilot), 0.5);
+        pilot.mark_thrusters_failed(&[3]).unwrap();
+        let derated = pilot.guidance_params().u_max;
+        assert!(derated < 0.5);
+        assert_eq!(u_max(&pilot), derated);
+        pilot
+            .set_mission(p, 0.0, &[Vec3::new(30.0, 0.0, 5.0)])
+            .unwrap();
+        assert_eq!(u_max(&pilot), derated);
+        pilot.mark_thrusters_failed(&[]).unwrap();
+        assert_eq!(u_max(&pilot), 0.5);
     }
 }
