@@ -40,6 +40,10 @@
 //! * `yaw` — optional rotation about the world z axis (rad, default 0), the same
 //!   as the world files' `yaw_deg` (the planner's obstacles carry translation + yaw).
 //! * `velocity` — optional `[vx, vy, vz]` (m/s, world NED; default zero).
+//!
+//! Numbers must be finite and bounded: coordinates within [`FEED_MAX_COORDINATE_M`],
+//! sizes within [`FEED_MAX_SIZE_M`], speeds within [`FEED_MAX_SPEED_M_S`]; a line
+//! beyond is malformed (counted, dropped).
 //! * `remove: true` — forget the obstacle (shape/position may be omitted).
 
 use std::collections::HashMap;
@@ -125,8 +129,24 @@ impl JsonLinesSocket {
     }
 }
 
+/// Largest coordinate a feed may give (m): 1000 km from the origin. Beyond, the line is
+/// malformed: a planner fed 1e308 m lets its geometry overflow (found by `tests/fuzz.rs`).
+pub const FEED_MAX_COORDINATE_M: f64 = 1e6;
+/// Largest obstacle dimension a feed may give (m): a radius, half extent or capsule end.
+pub const FEED_MAX_SIZE_M: f64 = 1e4;
+/// Largest obstacle speed component a feed may give (m/s). The velocity-aware band sweeps
+/// the obstacle over its prediction horizon, so a huge velocity is a huge swept volume
+/// (found by `tests/fuzz.rs`: 1e308 m/s overflowed the planner's distance query).
+pub const FEED_MAX_SPEED_M_S: f64 = 100.0;
+
+fn bounded3(v: [f64; 3], bound: f64) -> Option<Vector3<f64>> {
+    v.iter()
+        .all(|c| c.is_finite() && c.abs() <= bound)
+        .then(|| Vector3::from(v))
+}
+
 fn finite3(v: [f64; 3]) -> Option<Vector3<f64>> {
-    v.iter().all(|c| c.is_finite()).then(|| Vector3::from(v))
+    bounded3(v, FEED_MAX_COORDINATE_M)
 }
 
 /// A position fix from the external positioning feed.
@@ -188,11 +208,14 @@ pub enum ShapeMsg {
 
 impl ShapeMsg {
     fn is_valid(&self) -> bool {
-        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let pos = |v: f64| v.is_finite() && v > 0.0 && v <= FEED_MAX_SIZE_M;
         match *self {
             Self::Ball { radius } => pos(radius),
             Self::Capsule { radius, a, b } => {
-                pos(radius) && a.iter().chain(b.iter()).all(|v| v.is_finite())
+                pos(radius)
+                    && a.iter()
+                        .chain(b.iter())
+                        .all(|v| v.is_finite() && v.abs() <= FEED_MAX_SIZE_M)
             }
             Self::Cuboid { half_extents } => half_extents.iter().all(|v| pos(*v)),
         }
@@ -255,7 +278,7 @@ pub fn parse_obstacle(line: &str, now_s: f64) -> Option<ObstacleUpdate> {
     }
     let position = finite3(m.position?)?;
     let velocity = match m.velocity {
-        Some(v) => finite3(v)?,
+        Some(v) => bounded3(v, FEED_MAX_SPEED_M_S)?,
         None => Vector3::zeros(),
     };
     let yaw = m.yaw.unwrap_or(0.0);
