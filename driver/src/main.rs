@@ -52,10 +52,26 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("seaband-driver: error: {e:#}");
+            eprintln!("seaband-driver: error: {}", describe(e.as_ref()));
             ExitCode::from(1)
         }
     }
+}
+
+/// The error and its causes, each cause once: the library's errors already put their cause
+/// in their message (`obstacles.world: FILE: No such file or directory`), so a cause whose
+/// text is already there is not repeated (anyhow's `{:#}` printed it three times).
+fn describe(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let t = c.to_string();
+        if !text.contains(&t) {
+            text = format!("{text}: {t}");
+        }
+        cause = c.source();
+    }
+    text
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
