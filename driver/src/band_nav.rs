@@ -294,6 +294,13 @@ impl Navigator for BandNavigator {
     fn has_controller(&self) -> bool {
         self.pilot.config().controller != ControllerConfig::None
     }
+
+    fn set_failed_thrusters(&mut self, failed: &[usize]) -> Result<Option<String>, String> {
+        self.pilot
+            .mark_thrusters_failed(failed)
+            .map_err(|e| e.to_string())?;
+        Ok(self.fault_summary())
+    }
 }
 
 #[cfg(test)]

@@ -100,6 +100,13 @@ pub struct VehicleSection {
     /// file is loaded.
     #[serde(default)]
     pub failed_motors: Vec<usize>,
+    /// Take failed motors from the vehicle's `ESC_INFO` reports too (default false): an ESC
+    /// with a non-zero `failure_flags` marks its thruster dead, and one reporting no
+    /// failure again brings it back (the config's `failed_motors` stay failed). ESC `i`
+    /// (`ESC_INFO.index` + offset) is thruster `i` of the vehicle file: keep the two orders
+    /// the same.
+    #[serde(default)]
+    pub failed_motors_from_esc: bool,
 }
 
 /// A named parameter set of the paper.

@@ -178,6 +178,9 @@ pub struct Driver<N: Navigator> {
     /// Obstacles known now.
     pub obstacles: ObstacleTable,
     nav: N,
+    /// Thrusters reported failed by the vehicle's `ESC_INFO` (with
+    /// `vehicle.failed_motors_from_esc`).
+    pub(crate) esc_failed: std::collections::BTreeSet<usize>,
     /// The vehicle state.
     pub state: VehicleState,
     pub(crate) mission: MissionReceiver,
@@ -334,6 +337,7 @@ impl<N: Navigator> Driver<N> {
             obstacle_feed,
             obstacles: ObstacleTable::default(),
             nav,
+            esc_failed: std::collections::BTreeSet::new(),
             state: VehicleState::default(),
             mission_uploader: (0, 0),
             end_target: None,
@@ -354,6 +358,16 @@ impl<N: Navigator> Driver<N> {
             #[cfg(feature = "rerun")]
             live,
         })
+    }
+
+    /// The navigator.
+    pub fn navigator(&self) -> &N {
+        &self.nav
+    }
+
+    /// The navigator, mutably.
+    pub(crate) fn navigator_mut(&mut self) -> &mut N {
+        &mut self.nav
     }
 
     /// The config.

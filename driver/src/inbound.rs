@@ -104,6 +104,9 @@ impl<N: Navigator> Driver<N> {
                     self.new_state = true;
                 }
             }
+            MavMessage::ESC_INFO(e) if from_vehicle && self.cfg.vehicle.failed_motors_from_esc => {
+                self.on_esc_info(e.index, e.count, e.failure_flags);
+            }
             MavMessage::STATUSTEXT(t) if from_vehicle => {
                 let end = t.text.iter().position(|b| *b == 0).unwrap_or(t.text.len());
                 let text = String::from_utf8_lossy(&t.text[..end]).trim().to_owned();
@@ -159,6 +162,37 @@ impl<N: Navigator> Driver<N> {
                 }
             }
         }
+    }
+
+    /// `ESC_INFO` from the vehicle: ESCs `index .. index + 4` (those below `count`), each
+    /// failed when its `failure_flags` is non-zero. On a change the navigator gets the union
+    /// with the config's `failed_motors` (issue 16 §2), and an event says what it costs.
+    fn on_esc_info(&mut self, index: u8, count: u8, flags: [u16; 4]) {
+        let mut changed = false;
+        for (k, f) in flags.iter().enumerate() {
+            let esc = usize::from(index) + k;
+            if esc >= usize::from(count) {
+                break;
+            }
+            changed |= if *f != 0 {
+                self.esc_failed.insert(esc)
+            } else {
+                self.esc_failed.remove(&esc)
+            };
+        }
+        if !changed {
+            return;
+        }
+        let mut failed: Vec<usize> = self.cfg.vehicle.failed_motors.clone();
+        failed.extend(self.esc_failed.iter().copied());
+        failed.sort_unstable();
+        failed.dedup();
+        let text = match self.navigator_mut().set_failed_thrusters(&failed) {
+            Ok(Some(line)) => format!("ESC_INFO: {line}"),
+            Ok(None) => format!("ESC_INFO: failed motors {failed:?}; all thrusters healthy"),
+            Err(e) => format!("ESC_INFO: failed motors {failed:?} refused: {e}"),
+        };
+        self.event(text);
     }
 
     pub(crate) fn mission_reply(&mut self, r: MissionReply) {

@@ -69,4 +69,12 @@ pub trait Navigator {
 
     /// The navigator has a force controller (required with `MANUAL_CONTROL`).
     fn has_controller(&self) -> bool;
+
+    /// The thrusters known to have failed now (indexes in the vehicle file's order), all
+    /// others healthy (issue 16 §2). A navigator without thruster faults ignores it.
+    /// Returns a line on what it costs, or why the list was refused.
+    fn set_failed_thrusters(&mut self, failed: &[usize]) -> Result<Option<String>, String> {
+        let _ = failed;
+        Ok(None)
+    }
 }

@@ -114,6 +114,7 @@ const IDS: &[u32] = &[
     74,  // VFR_HUD
     22,  // PARAM_VALUE
     69,  // MANUAL_CONTROL
+    290, // ESC_INFO
 ];
 
 /// A message of id `id` with a random payload, if the dialect parses it.
@@ -219,6 +220,7 @@ fn driver_config(extra: &str) -> DriverConfig {
         r#"
         [vehicle]
         model = "unused.urdf"
+        failed_motors_from_esc = true
         [planner]
         obstacle_motion = "predict"
         [mission]
