@@ -116,8 +116,8 @@
 //! ([`UpdateOutcome::too_old`]). Later measurements are re-gated during a
 //! replay; only the late measurement's outcome is reported.
 
-use alloc::format;
 use alloc::collections::VecDeque;
+use alloc::format;
 use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector, Matrix4, SMatrix, SVector, Vector4};
