@@ -20,16 +20,21 @@
 //! ([`seaband_gnc::course_velocity_world`]).
 
 use nalgebra::Vector3;
-use seaband_autopilot::{GstaParams, HeadingReferenceParams, VelocityReferenceParams};
+use seaband_autopilot::{
+    GstaParams, HeadingReferenceParams, ThrusterHealth, VelocityReferenceParams,
+};
 use seaband_gnc::{
     ControllerConfig, NavState, ObstacleMirror, Pilot, PilotConfig, PilotError, PilotStatus,
     Target, Track, TrackedShape,
 };
 use seaband_planner::global::FallbackParams;
-use seaband_planner::{BandParams, BandStatus, GuidanceParams, ObstacleSet, Seafloor, SpeedLaw};
+use seaband_planner::{
+    BandParams, BandStatus, GuidanceParams, ObstacleMotion, ObstacleSet, Prediction, Seafloor,
+    SpeedLaw,
+};
 use seaband_vehicles::VehicleModel;
 
-use crate::config::{CommandMode, DriverConfig, Preset};
+use crate::config::{CommandMode, DriverConfig, ObstacleMotionChoice, Preset};
 use crate::feeds::{ObstacleTable, ShapeMsg, TrackedObstacle};
 use crate::navigator::{NavOutput, NavStatus, Navigator};
 
@@ -45,6 +50,20 @@ pub enum NavConfigError {
     /// The pilot (its controller for the vehicle model, its reference models).
     #[error("the pilot: {0}")]
     Pilot(#[from] PilotError),
+    /// `[vehicle] failed_motors` names a thruster the vehicle does not have.
+    #[error(
+        "[vehicle] failed_motors: motor {index} is out of range: the vehicle `{vehicle}` has \
+         {count} thrusters (indexes 0 to {last}, in the vehicle file's order)",
+        last = .count.saturating_sub(1)
+    )]
+    FailedMotor {
+        /// The index given.
+        index: usize,
+        /// The vehicle's name.
+        vehicle: String,
+        /// How many thrusters it has.
+        count: usize,
+    },
 }
 
 /// Band parameters from the config: the preset, the overrides, and the
@@ -70,6 +89,13 @@ pub fn band_params(cfg: &DriverConfig) -> Result<BandParams, seaband_planner::Pa
     set(&mut b.d_safe, p.d_safe);
     set(&mut b.d_ol, p.d_ol);
     b.acceptance_radius = cfg.mission.acceptance_radius_m;
+    b.obstacle_motion = match p.obstacle_motion {
+        ObstacleMotionChoice::Static => ObstacleMotion::Static,
+        // Arrival times from the guidance law the pilot flies (its speed law, U_min, U_max).
+        ObstacleMotionChoice::Predict => {
+            ObstacleMotion::Predict(Prediction::from_guidance(&guidance_params(cfg)?))
+        }
+    };
     b.validate()?;
     Ok(b)
 }
@@ -132,9 +158,51 @@ impl BandNavigator {
         })
     }
 
-    /// From the config ([`pilot_config`]) for the vehicle `model`.
+    /// From the config ([`pilot_config`]) for the vehicle `model`, with the thrusters of
+    /// `[vehicle] failed_motors` marked dead ([`Pilot::mark_thrusters_failed`]).
     pub fn from_config(cfg: &DriverConfig, model: &VehicleModel) -> Result<Self, NavConfigError> {
-        Ok(Self::new(pilot_config(cfg)?, model)?)
+        let count = model.thrusters.len();
+        if let Some(&index) = cfg.vehicle.failed_motors.iter().find(|&&j| j >= count) {
+            return Err(NavConfigError::FailedMotor {
+                index,
+                vehicle: model.name.clone(),
+                count,
+            });
+        }
+        let mut nav = Self::new(pilot_config(cfg)?, model)?;
+        nav.pilot
+            .mark_thrusters_failed(&cfg.vehicle.failed_motors)?;
+        Ok(nav)
+    }
+
+    /// One line on the failed thrusters and what they cost (`None` while all are healthy):
+    /// the τ envelope's surge and heave ranges and the derated `U_max`.
+    pub fn fault_summary(&self) -> Option<String> {
+        let d = self.pilot.derated_speed()?;
+        let dead: Vec<usize> = self
+            .pilot
+            .thruster_health()
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| **h != ThrusterHealth::Healthy)
+            .map(|(j, _)| j)
+            .collect();
+        let env = self.pilot.envelope()?;
+        Some(format!(
+            "failed motors {dead:?}: envelope X [{:.0}, {:.0}] N, Z [{:.0}, {:.0}] N; \
+             U_max {:.3} -> {:.3} m/s{}",
+            env.min[0],
+            env.max[0],
+            env.min[2],
+            env.max[2],
+            self.pilot.config().guidance.u_max,
+            d.u_max,
+            if d.below_u_min {
+                " (below U_min: the vehicle cannot hold U_min with the margin)"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// The pilot.
@@ -209,13 +277,29 @@ impl Navigator for BandNavigator {
         }
     }
 
+    /// With failed thrusters the controller's τ is cut to what the working ones produce
+    /// ([`Pilot::allocate`]) before it goes to ArduSub, and the controller is told
+    /// ([`Pilot::report_applied`], the GSTA's anti-windup); healthy, τ goes out as is.
     fn force(&mut self, dt: f64, nav: &NavState, target: &Target) -> Option<[f64; 4]> {
-        let tau = self.pilot.control(dt, nav, target).tau?;
+        let mut tau = self.pilot.control(dt, nav, target).tau?;
+        if self.pilot.derated_speed().is_some()
+            && let Some(a) = self.pilot.allocate(&tau)
+        {
+            tau = a.tau;
+            self.pilot.report_applied(&tau);
+        }
         Some([tau[0], tau[1], tau[2], tau[3]])
     }
 
     fn has_controller(&self) -> bool {
         self.pilot.config().controller != ControllerConfig::None
+    }
+
+    fn set_failed_thrusters(&mut self, failed: &[usize]) -> Result<Option<String>, String> {
+        self.pilot
+            .mark_thrusters_failed(failed)
+            .map_err(|e| e.to_string())?;
+        Ok(self.fault_summary())
     }
 }
 
@@ -317,6 +401,165 @@ mod tests {
             &Target::from_world(&Vector3::new(0.2, 0.0, 0.0), 0.0, 0.0),
         );
         assert!(tau.is_some_and(|t| t[0] > 0.0), "{tau:?}");
+    }
+
+    /// `[vehicle] failed_motors`: the pilot knows the thruster is dead, flies a lower `U_max`
+    /// (the rule of `seaband_gnc::faults::derated_u_max`), and in `MANUAL_CONTROL` asks
+    /// ArduSub only for the τ the working thrusters give; an index beyond the vehicle's
+    /// thrusters is refused with a clear message.
+    #[test]
+    fn failed_motors_derate_the_pilot_and_are_range_checked() {
+        let model = seaband_vehicles::builtin::argus_mini();
+        let with = |motors: &str, extra: &str| {
+            let text = CFG
+                .replace(
+                    "urdf = \"v.urdf\"",
+                    &format!("urdf = \"v.urdf\"\nfailed_motors = {motors}"),
+                )
+                .replace(
+                    "[link]",
+                    &format!("[guidance]\npreset = \"simulation\"\n[link]{extra}"),
+                );
+            DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap()
+        };
+        let healthy = BandNavigator::from_config(&with("[]", ""), &model).unwrap();
+        assert_eq!(healthy.pilot().guidance_params().u_max, 0.5);
+        assert_eq!(healthy.fault_summary(), None);
+
+        let broken = BandNavigator::from_config(&with("[0]", ""), &model).unwrap();
+        assert_eq!(broken.pilot().thruster_health()[0], ThrusterHealth::Dead);
+        let u = broken.pilot().guidance_params().u_max;
+        assert!((0.1..0.5).contains(&u), "{u}");
+        let summary = broken.fault_summary().unwrap();
+        assert!(summary.contains("failed motors [0]"), "{summary}");
+
+        // The open-water step asks for the derated U_max.
+        let mut broken = broken;
+        let p = Vector3::new(0.0, 0.0, 5.0);
+        broken.set_mission(p, 0.0, &[Vector3::new(40.0, 0.0, 5.0)]);
+        let out = broken.step(0.1, &at(p, 0.0), &ObstacleTable::default());
+        assert!((out.speed - u).abs() < 1e-12, "{} vs {u}", out.speed);
+        let v = Vector3::from(out.velocity_world).norm();
+        assert!((v - u).abs() < 1e-12, "{v}");
+
+        // Out of range: the vehicle has 6 thrusters.
+        let e = BandNavigator::from_config(&with("[1, 6]", ""), &model)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("motor 6 is out of range") && e.contains("6 thrusters (indexes 0 to 5"),
+            "{e}"
+        );
+
+        // MANUAL_CONTROL: a surge demand beyond the broken envelope is cut to what the five
+        // working thrusters produce (thruster 0 at 0 N); the healthy vehicle sends it as is.
+        let manual = |motors| {
+            with(
+                motors,
+                "\ncommand = \"manual_control\"\nmanual_control_full_scale = [40.0, 40.0, 35.0, 10.0]",
+            )
+        };
+        let mut broken = BandNavigator::from_config(&manual("[0]"), &model).unwrap();
+        let mut healthy = BandNavigator::from_config(&manual("[]"), &model).unwrap();
+        let fast = Target::from_world(&Vector3::new(3.0, 0.0, 0.0), 0.0, 0.0);
+        // The vehicle does not move: the reference ramps up and the GSTA's integral grows.
+        let (mut demand, mut sent) = ([0.0; 4], [0.0; 4]);
+        for _ in 0..100 {
+            demand = healthy.force(0.1, &at(p, 0.0), &fast).unwrap();
+            sent = broken.force(0.1, &at(p, 0.0), &fast).unwrap();
+        }
+        let x_max = broken.pilot().envelope().unwrap().max[0];
+        assert!(demand[0] > x_max, "{demand:?} vs X_max {x_max}");
+        assert!(
+            sent[0] > 0.0 && sent[0] < demand[0],
+            "{sent:?} vs {demand:?}"
+        );
+        let again = broken
+            .pilot()
+            .allocate(&nalgebra::Vector4::from(sent))
+            .unwrap();
+        assert_eq!(again.produced[0], 0.0);
+        for (a, s) in again.tau.iter().zip(sent) {
+            assert!((a - s).abs() < 1e-6 * (1.0 + s.abs()), "{again:?}");
+        }
+    }
+
+    /// Issue 12 §2: the obstacle feed's `velocity` reaches the band. A ball 6 m to the side
+    /// of a straight leg, heading for it at 0.25 m/s, crosses the route after ~24 s, about
+    /// when the vehicle (at the field preset's U_max = 0.25 m/s) gets there. The paper's band
+    /// (`obstacle_motion = "static"`) sees it 5 m off the route whatever its velocity; the
+    /// velocity-aware band (`"predict"`) gives way where their paths will meet.
+    #[test]
+    fn the_feed_velocity_bends_the_velocity_aware_band() {
+        let model = seaband_vehicles::builtin::argus_mini();
+        let start = Vector3::new(0.0, 0.0, 5.0);
+        let goal = Vector3::new(20.0, 0.0, 5.0);
+        let band_after = |motion: &str, velocity: Vector3<f64>| {
+            let text = CFG.replace(
+                "[link]",
+                &format!("[planner]\nobstacle_motion = \"{motion}\"\n[link]"),
+            );
+            let cfg = DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap();
+            let mut nav = BandNavigator::from_config(&cfg, &model).unwrap();
+            nav.set_mission(start, 0.0, &[goal]);
+            let mut table = ObstacleTable::default();
+            let mut o = ball(6.0);
+            o.position = Vector3::new(6.0, -6.0, 5.0);
+            o.velocity = velocity;
+            table.apply(crate::feeds::ObstacleUpdate::Upsert("O1".into(), o));
+            let mut out = None;
+            for _ in 0..30 {
+                out = Some(nav.step(0.1, &at(start, 0.0), &table));
+            }
+            let id = nav.mirror.id(&"O1".to_string()).unwrap();
+            assert_eq!(nav.obstacle_set().get(id).unwrap().velocity, velocity);
+            (out.unwrap(), nav.pilot().band_xyzr())
+        };
+        let off_line = |band: &[[f64; 4]]| band.iter().map(|b| b[1].abs()).fold(0.0, f64::max);
+        let moving = Vector3::new(0.0, 0.25, 0.0);
+        let (_, static_moving) = band_after("static", moving);
+        let (_, static_still) = band_after("static", Vector3::zeros());
+        let (_, predict_still) = band_after("predict", Vector3::zeros());
+        let (out, predict_moving) = band_after("predict", moving);
+        // The paper's band ignores the velocity: the same band either way (the ball 5 m off
+        // the route bends it by 0.09 m).
+        assert_eq!(static_moving, static_still);
+        assert!(off_line(&static_still) < 0.2, "{static_still:?}");
+        // The velocity-aware band on a ball at rest is the paper's band.
+        assert_eq!(predict_still, static_still);
+        // On the moving ball it gives way where their paths meet (around x = 6 m), passing
+        // behind it (−y, where the ball comes from): 1.3 m off the line.
+        let most = predict_moving
+            .iter()
+            .max_by(|a, b| a[1].abs().total_cmp(&b[1].abs()))
+            .unwrap();
+        assert!(most[1] < -1.0, "{predict_moving:?}");
+        assert!((most[0] - 6.0).abs() < 2.0, "{most:?}");
+        assert!(out.velocity_world.iter().all(|v| v.is_finite()));
+
+        // Exactly the planner's velocity-aware band on the same ball with the same velocity:
+        // the feed's velocity goes through the table and the mirror unchanged.
+        let text = CFG.replace("[link]", "[planner]\nobstacle_motion = \"predict\"\n[link]");
+        let cfg = DriverConfig::parse(&text, Path::new("t"), Path::new(".")).unwrap();
+        let params = band_params(&cfg).unwrap();
+        assert!(matches!(params.obstacle_motion, ObstacleMotion::Predict(p)
+            if p.u_max == GuidanceParams::field().u_max));
+        let mut set = ObstacleSet::new();
+        set.insert(
+            seaband_planner::Obstacle::ball(Vector3::new(6.0, -6.0, 5.0), 1.0)
+                .with_velocity(moving),
+        );
+        let mut band = seaband_planner::Band::new(params, start, &[goal]).unwrap();
+        for _ in 0..30 {
+            band.update(start, &set, &Seafloor::None);
+        }
+        let direct: Vec<[f64; 4]> = band
+            .bubbles()
+            .iter()
+            .map(|b| [b.center.x, b.center.y, b.center.z, b.radius])
+            .collect();
+        assert_eq!(predict_moving, direct);
     }
 
     fn ball(x: f64) -> TrackedObstacle {

@@ -92,6 +92,21 @@ pub struct VehicleSection {
     /// config file). The key is `model`, as in world files; `urdf` is its alias.
     #[serde(alias = "urdf")]
     pub model: PathBuf,
+    /// Thrusters known to have failed (dead), as indexes in the vehicle file's thruster
+    /// order from 0 (as `thruster` in a world's `[[faults]]`; not ArduSub's 1-based
+    /// `MOTORn` numbering). The pilot then allocates over the others, and the guidance's
+    /// `U_max` is capped to what they can hold (`seaband_gnc::faults`). Default none;
+    /// duplicates are refused here, indexes beyond the vehicle's thrusters when the vehicle
+    /// file is loaded.
+    #[serde(default)]
+    pub failed_motors: Vec<usize>,
+    /// Take failed motors from the vehicle's `ESC_INFO` reports too (default false): an ESC
+    /// with a non-zero `failure_flags` marks its thruster dead, and one reporting no
+    /// failure again brings it back (the config's `failed_motors` stay failed). ESC `i`
+    /// (`ESC_INFO.index` + offset) is thruster `i` of the vehicle file: keep the two orders
+    /// the same.
+    #[serde(default)]
+    pub failed_motors_from_esc: bool,
 }
 
 /// A named parameter set of the paper.
@@ -130,6 +145,25 @@ pub struct PlannerSection {
     pub d_safe: Option<f64>,
     /// Override of `d_ol`, the bubble overlap distance of Eq. (22) (m).
     pub d_ol: Option<f64>,
+    /// How the band treats the obstacles' velocities (issue 12): `static` (default, the
+    /// paper's band: every obstacle where it is now, the feed's `velocity` ignored) or
+    /// `predict` (the velocity-aware band: each bubble sees the volume an obstacle sweeps at
+    /// its fed `velocity` over the bubble's arrival-time window, timed by the guidance's speed
+    /// law and `U_min`/`U_max`; `seaband_planner::ObstacleMotion::Predict`).
+    #[serde(default)]
+    pub obstacle_motion: ObstacleMotionChoice,
+}
+
+/// `[planner] obstacle_motion`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleMotionChoice {
+    /// The paper's band: velocities ignored.
+    #[default]
+    Static,
+    /// The velocity-aware band of issue 12: the feed's velocities predict where each bubble
+    /// meets the obstacles.
+    Predict,
 }
 
 /// `[guidance]`: the speed law of Eq. (26) (or Eq. (32) with the lab preset).
@@ -598,6 +632,20 @@ impl DriverConfig {
                 Err(bad(field, format!("must be finite and > 0, got {v}")))
             }
         };
+        let failed = &self.vehicle.failed_motors;
+        if let Some((k, j)) = failed
+            .iter()
+            .enumerate()
+            .find(|(k, j)| failed[..*k].contains(j))
+        {
+            return Err(bad(
+                "vehicle.failed_motors",
+                format!(
+                    "motor {j} is listed twice (entries {} and {k})",
+                    failed.iter().position(|x| x == j).unwrap_or(0)
+                ),
+            ));
+        }
         let non_negative = |field: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
@@ -881,6 +929,11 @@ mod tests {
                 "[link]",
                 "[obstacles]\nbind = \"127.0.0.1:1\"\n[link]",
                 "obstacles.allowed_sources",
+            ),
+            (
+                "urdf = \"argus.urdf\"",
+                "urdf = \"argus.urdf\"\nfailed_motors = [2, 0, 2]",
+                "vehicle.failed_motors",
             ),
         ];
         for (from, to, field) in cases {
