@@ -481,6 +481,11 @@ pub fn run_world(
         .collect();
     let mut metrics =
         MetricsRecorder::new(&built.mission, built.acceptance_radius, &targets, &passes);
+    metrics.d_safe_reference(
+        built.band.d_safe,
+        world.file.vehicle.clearance_radius_m,
+        built.obstacles.len(),
+    );
     let pass_index: Vec<Option<usize>> = obstacles
         .iter()
         .map(|o| passes.iter().position(|(n, _)| n == &o.name))
@@ -782,6 +787,9 @@ pub fn run_world(
                             "blocked"
                         }
                     };
+                    if let Some(text) = metrics.planner_status(t, &report.status) {
+                        emit(&mut events, &mut sink, t, EventLevel::Warn, "planner", text);
+                    }
                     if status != last_status {
                         let level = match status {
                             "ok" => EventLevel::Info,

@@ -18,6 +18,12 @@
 //! [`WaypointMetric::popped_at_s`] (the vehicle's own decision), with the
 //! estimation error at the pop.
 //!
+//! Moving obstacles (issue 12 §4) get three more measures, in [`DynamicMetrics`]: the
+//! clearance relative to d_safe (Eq. 19) with the planner's growth of the obstacles by the
+//! vehicle's bounding radius (Eq. 4) added back, the minimum time to collision, and the
+//! episodes in which the band reported a predicted conflict it could not resolve
+//! (`Degraded(PredictedConflict)`), from when it appeared to when it cleared.
+//!
 //! Everything here is a deterministic function of the world and the seed,
 //! except [`Timing`] (wall-clock figures), which is kept apart so that
 //! `seaband run --json` is byte-identical for the same inputs.
@@ -92,6 +98,84 @@ pub struct ClearanceMetric {
     pub min_m: f64,
     /// When it happened (s).
     pub at_s: f64,
+}
+
+/// One episode of `BandStatus::Degraded(DegradedReason::PredictedConflict)`: the
+/// velocity-aware band saw a bubble inside d_safe of an obstacle's swept volume (or a
+/// segment touching one) that its relaxation could not resolve.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ConflictEpisode {
+    /// The first planner update with the conflict (s).
+    pub start_s: f64,
+    /// The first later update without it (s); `None` if it lasted to the end of the run.
+    pub end_s: Option<f64>,
+}
+
+/// Closeness to the obstacles in time and relative to d_safe (issue 12 §4).
+///
+/// Over the world's obstacles only (not the net, the seafloor or the surface), from the
+/// true vehicle centre to each obstacle's exact surface at every physics step:
+///
+/// * the *margin to d_safe* is `clearance − growth − d_safe`, where `growth` is
+///   `[vehicle] clearance_radius_m` (the planner's configuration-space growth, Eq. 4) and
+///   `d_safe` the band's (Eq. 19): what the band promises to keep, measured on the truth;
+///   negative means d_safe was broken;
+/// * the *time to collision* is the first-order τ = d / (−ḋ) while the clearance `d` to
+///   an obstacle shrinks (ḋ the backward difference over one physics step; 0 once `d ≤ 0`):
+///   how soon the vehicle would touch it if both kept their current closing speed. It
+///   holds for every shape, since `d` is the exact distance.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct DynamicMetrics {
+    /// The band's d_safe (m, Eq. 19).
+    pub d_safe_m: f64,
+    /// The planner's growth of every obstacle (m, `clearance_radius_m`, Eq. 4).
+    pub growth_m: f64,
+    /// Smallest `clearance − growth − d_safe` over the obstacles (m); `None` without
+    /// obstacles.
+    pub min_margin_to_d_safe_m: Option<f64>,
+    /// The obstacle and the time of that smallest margin.
+    pub min_margin_target: Option<String>,
+    /// When it happened (s).
+    pub min_margin_at_s: Option<f64>,
+    /// Simulated time during which some obstacle was inside d_safe (s).
+    pub time_inside_d_safe_s: f64,
+    /// Smallest time to collision over the obstacles while closing (s); `None` if the
+    /// vehicle never closed on one.
+    pub min_time_to_collision_s: Option<f64>,
+    /// The obstacle of that smallest time to collision.
+    pub min_time_to_collision_target: Option<String>,
+    /// When it happened (s).
+    pub min_time_to_collision_at_s: Option<f64>,
+    /// Predicted-conflict episodes, in time order.
+    pub predicted_conflicts: Vec<ConflictEpisode>,
+}
+
+impl DynamicMetrics {
+    /// One line for `seaband run`'s summary (`None` in a world without obstacles).
+    pub fn summary_line(&self) -> Option<String> {
+        let margin = self.min_margin_to_d_safe_m?;
+        let ttc = match (
+            self.min_time_to_collision_s,
+            &self.min_time_to_collision_target,
+        ) {
+            (Some(t), Some(o)) => format!("{t:.1} s (`{o}`)"),
+            _ => "never closing".into(),
+        };
+        let open = self
+            .predicted_conflicts
+            .iter()
+            .filter(|e| e.end_s.is_none())
+            .count();
+        Some(format!(
+            "d_safe       margin min {margin:+.2} m (`{}` at {:.1} s), inside d_safe {:.1} s; \
+             time to collision min {ttc}; predicted conflicts {}{}",
+            self.min_margin_target.as_deref().unwrap_or(""),
+            self.min_margin_at_s.unwrap_or(0.0),
+            self.time_inside_d_safe_s,
+            self.predicted_conflicts.len(),
+            if open > 0 { " (open at the end)" } else { "" }
+        ))
+    }
 }
 
 /// A contact between the vehicle and something.
@@ -218,6 +302,8 @@ pub struct RunMetrics {
     pub estimation: EstimationMetric,
     /// Velocity and heading tracking of the low-level controller.
     pub tracking: TrackingMetric,
+    /// Time to collision, clearance relative to d_safe, predicted conflicts (issue 12 §4).
+    pub dynamic: DynamicMetrics,
     /// Expectations and their measured values.
     pub expectations: Vec<ExpectationResult>,
     /// Whether every expectation held.
@@ -252,6 +338,14 @@ pub struct MetricsRecorder {
     pub planner: PlannerStats,
     /// Planner update wall times (µs), in fixed memory (a 24 h soak makes 864 000).
     planner_times_us: seaband_gnc::DurationHistogram,
+    /// Time to collision, margins to d_safe and conflicts, being accumulated.
+    dynamic: DynamicMetrics,
+    /// How many of the first clearance targets are obstacles (see [`Self::d_safe_reference`]).
+    obstacle_targets: usize,
+    /// The previous clearance sample of each obstacle target: `(t, d)`.
+    last_obstacle_sample: Vec<Option<(f64, f64)>>,
+    /// The last physics instant at which some obstacle was inside d_safe (counted once).
+    inside_d_safe_at: Option<f64>,
 }
 
 impl MetricsRecorder {
@@ -307,6 +401,66 @@ impl MetricsRecorder {
             path_length_m: 0.0,
             planner: PlannerStats::default(),
             planner_times_us: seaband_gnc::DurationHistogram::new(),
+            dynamic: DynamicMetrics {
+                d_safe_m: 0.0,
+                growth_m: 0.0,
+                min_margin_to_d_safe_m: None,
+                min_margin_target: None,
+                min_margin_at_s: None,
+                time_inside_d_safe_s: 0.0,
+                min_time_to_collision_s: None,
+                min_time_to_collision_target: None,
+                min_time_to_collision_at_s: None,
+                predicted_conflicts: Vec::new(),
+            },
+            obstacle_targets: 0,
+            last_obstacle_sample: Vec::new(),
+            inside_d_safe_at: None,
+        }
+    }
+
+    /// Says that the first `obstacle_targets` clearance targets (of `targets` in
+    /// [`Self::new`]) are obstacles the band keeps `d_safe_m` from (Eq. 19) after growing
+    /// them by `growth_m` (Eq. 4): their clearances then also feed the time to collision
+    /// and the margin to d_safe of [`DynamicMetrics`]. Without this call those stay empty.
+    pub fn d_safe_reference(&mut self, d_safe_m: f64, growth_m: f64, obstacle_targets: usize) {
+        self.dynamic.d_safe_m = d_safe_m;
+        self.dynamic.growth_m = growth_m;
+        self.obstacle_targets = obstacle_targets.min(self.clearances.len());
+        self.last_obstacle_sample = vec![None; self.obstacle_targets];
+    }
+
+    /// Records one planner update's status at `time_s`; returns the event text when a
+    /// predicted conflict (`Degraded(PredictedConflict)`) appears or clears.
+    pub fn planner_status(
+        &mut self,
+        time_s: f64,
+        status: &seaband_planner::BandStatus,
+    ) -> Option<String> {
+        use seaband_planner::{BandStatus, DegradedReason};
+        let conflict = matches!(
+            status,
+            BandStatus::Degraded(DegradedReason::PredictedConflict)
+        );
+        let episodes = &mut self.dynamic.predicted_conflicts;
+        let open = episodes.last().is_some_and(|e| e.end_s.is_none());
+        match (conflict, open) {
+            (true, false) => {
+                episodes.push(ConflictEpisode {
+                    start_s: time_s,
+                    end_s: None,
+                });
+                Some("predicted conflict: the band cannot keep d_safe from a moving obstacle's swept volume".into())
+            }
+            (false, true) => {
+                let e = episodes.last_mut()?;
+                e.end_s = Some(time_s);
+                Some(format!(
+                    "predicted conflict cleared after {:.2} s",
+                    time_s - e.start_s
+                ))
+            }
+            _ => None,
         }
     }
 
@@ -362,6 +516,43 @@ impl MetricsRecorder {
         {
             c.min_m = clearance_m;
             c.at_s = time_s;
+        }
+        if i < self.obstacle_targets {
+            self.obstacle_sample(i, time_s, clearance_m);
+        }
+    }
+
+    /// The [`DynamicMetrics`] part of a clearance sample of obstacle target `i`.
+    fn obstacle_sample(&mut self, i: usize, time_s: f64, d: f64) {
+        let name = &self.clearances[i].target;
+        let dm = &mut self.dynamic;
+        let margin = d - dm.growth_m - dm.d_safe_m;
+        if dm.min_margin_to_d_safe_m.is_none_or(|m| margin < m) {
+            dm.min_margin_to_d_safe_m = Some(margin);
+            dm.min_margin_target = Some(name.clone());
+            dm.min_margin_at_s = Some(time_s);
+        }
+        let previous = self.last_obstacle_sample[i].replace((time_s, d));
+        let Some((t0, d0)) = previous else { return };
+        let dt = time_s - t0;
+        if margin < 0.0 && dt > 0.0 && self.inside_d_safe_at != Some(time_s) {
+            dm.time_inside_d_safe_s += dt;
+            self.inside_d_safe_at = Some(time_s);
+        }
+        // τ = d / (−ḋ) while closing; 0 once touching.
+        let ttc = if d <= 0.0 {
+            Some(0.0)
+        } else if dt > 0.0 && d < d0 {
+            Some(d * dt / (d0 - d))
+        } else {
+            None
+        };
+        if let Some(ttc) = ttc
+            && dm.min_time_to_collision_s.is_none_or(|m| ttc < m)
+        {
+            dm.min_time_to_collision_s = Some(ttc);
+            dm.min_time_to_collision_target = Some(name.clone());
+            dm.min_time_to_collision_at_s = Some(time_s);
         }
     }
 
@@ -533,6 +724,7 @@ impl MetricsRecorder {
             planner: self.planner,
             estimation,
             tracking,
+            dynamic: self.dynamic,
             expectations: Vec::new(),
             passed: true,
         };
@@ -855,5 +1047,78 @@ mod tests {
         let (m, _) = r.finish("w", 1, 1.0, &[entry(0.3)], 0.1);
         let e = &m.expectations[0];
         assert!(e.held && !e.passed && !m.passed, "{e:?}");
+    }
+
+    /// Issue 12 §4: a vehicle closing at 0.5 m/s on an obstacle 3 m away, then backing
+    /// off: τ = d / (−ḋ) at its smallest, the margin to d_safe with the growth added back,
+    /// the time spent inside d_safe; the net and the surface do not count.
+    #[test]
+    fn time_to_collision_and_margin_to_d_safe() {
+        let targets = ["O1".to_string(), "surface".to_string()];
+        let mut r = MetricsRecorder::new(&[[9.0, 0.0, 0.0]], 1.0, &targets, &[]);
+        r.d_safe_reference(0.3, 0.6, 1);
+        let dt = 0.01;
+        // Closing from 3 m to 0.7 m (0.2 m inside d_safe + growth = 0.9 m), then opening.
+        let mut t = 0.0;
+        let mut d = 3.0;
+        while d > 0.7 + 1e-9 {
+            r.clearance(0, t, d);
+            r.clearance(1, t, 0.01); // the surface: no time to collision from it
+            t += dt;
+            d -= 0.5 * dt;
+        }
+        let turn = t;
+        for _ in 0..100 {
+            r.clearance(0, t, d);
+            t += dt;
+            d += 0.5 * dt;
+        }
+        let (m, _) = r.finish("w", 1, t, &[], 0.1);
+        let dm = &m.dynamic;
+        // Smallest τ is at the last closing sample, d = 0.7 m: 0.7 / 0.5 s.
+        let ttc = dm.min_time_to_collision_s.unwrap();
+        assert!((ttc - 0.7 / 0.5).abs() < 1e-6, "τ = {ttc}");
+        assert_eq!(dm.min_time_to_collision_target.as_deref(), Some("O1"));
+        let margin = dm.min_margin_to_d_safe_m.unwrap();
+        assert!((margin - (0.7 - 0.9)).abs() < 0.006, "margin {margin}");
+        assert!((dm.min_margin_at_s.unwrap() - turn).abs() < 0.011);
+        // Inside 0.9 m from d = 0.9 down to 0.7 and back: 0.8 m at 0.5 m/s = 0.8 s.
+        assert!(
+            (dm.time_inside_d_safe_s - 0.8).abs() < 0.03,
+            "{}",
+            dm.time_inside_d_safe_s
+        );
+    }
+
+    /// Conflict episodes open on `Degraded(PredictedConflict)` and close on any other
+    /// status, with one event text each way; an episode open at the end stays open.
+    #[test]
+    fn predicted_conflict_episodes() {
+        use seaband_planner::{BandStatus, DegradedReason};
+        let mut r = MetricsRecorder::new(&[[9.0, 0.0, 0.0]], 1.0, &[], &[]);
+        let conflict = BandStatus::Degraded(DegradedReason::PredictedConflict);
+        let other = BandStatus::Degraded(DegradedReason::NotConverged);
+        assert!(r.planner_status(0.0, &BandStatus::Ok).is_none());
+        assert!(r.planner_status(1.0, &conflict).is_some());
+        assert!(r.planner_status(1.1, &conflict).is_none());
+        let cleared = r.planner_status(2.5, &other).unwrap();
+        assert!(cleared.contains("1.50 s"), "{cleared}");
+        assert!(r.planner_status(3.0, &conflict).is_some());
+        let (m, _) = r.finish("w", 1, 4.0, &[], 0.1);
+        let e = &m.dynamic.predicted_conflicts;
+        assert_eq!(
+            e,
+            &vec![
+                ConflictEpisode {
+                    start_s: 1.0,
+                    end_s: Some(2.5)
+                },
+                ConflictEpisode {
+                    start_s: 3.0,
+                    end_s: None
+                },
+            ]
+        );
+        assert!(m.dynamic.min_time_to_collision_s.is_none());
     }
 }

@@ -148,6 +148,9 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
             c.at_s
         );
     }
+    if let Some(line) = m.dynamic.summary_line() {
+        let _ = writeln!(s, "  {line}");
+    }
     if m.collisions.is_empty() {
         let _ = writeln!(s, "  collisions   none");
     } else {
