@@ -631,23 +631,21 @@ pub fn run_world(
                         t,
                         &Vector3::new(p.position[0], p.position[1], p.position[2]),
                     );
-                    match (tr.position(), o.planner_id) {
-                        (Some(pos), None) => {
+                    // The tracker's constant-velocity filter (issue 12 §2): position
+                    // predicted from the last fix, and the velocity for the band.
+                    match (tr.estimate(t), o.planner_id) {
+                        (Some(e), None) => {
                             let ob = Obstacle {
                                 shape: o.planner_shape.clone(),
-                                pose: pose_from_translation_yaw(pos, p.yaw),
-                                velocity: Vec3::zeros(),
+                                pose: pose_from_translation_yaw(e.position, p.yaw),
+                                velocity: e.velocity,
                                 kind: seaband_planner::ObstacleKind::Solid,
                             };
                             o.planner_id = Some(planner_obstacles.insert(ob));
                         }
-                        (Some(pos), Some(id)) => {
-                            let _ = planner_obstacles.set_translation_yaw(
-                                id,
-                                pos,
-                                p.yaw,
-                                Vec3::zeros(),
-                            );
+                        (Some(e), Some(id)) => {
+                            let _ = planner_obstacles
+                                .set_translation_yaw(id, e.position, p.yaw, e.velocity);
                         }
                         _ => {}
                     }

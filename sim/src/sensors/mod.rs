@@ -40,7 +40,7 @@ pub use config::{
     SensorConfigError, SensorsConfig, UsblConfig,
 };
 pub use suite::{SensorChannel, SensorFault, SensorStats, SensorSuite, TimedMeasurements};
-pub use tracker::ObstacleTracker;
+pub use tracker::{CvFilter, ObstacleTracker, TrackEstimate};
 
 /// The true vehicle state the sensors measure.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
