@@ -95,3 +95,33 @@ fn surface_crossing_the_paper_band_breaks_d_safe() {
         "the predicting band broke d_safe ({cp:.3} m)"
     );
 }
+
+/// Issue 12 §2: in `field-intercepting-vehicle` (Sec. 6.2.3) the planner sees the
+/// BlueROV2 through the USBL tracker. With its constant-velocity filter the planner gets
+/// the position predicted from the last fix instead of the fix held (the zero-order hold
+/// of the paper): the default (static) band keeps 0.946 m from it, against 0.679 m with
+/// the hold (measured, seed 1). The filter's velocity fed to the velocity-aware band
+/// (`obstacle_motion = "predict"`) makes it worse: the band collides with the ROV while it
+/// hovers at [0, 12.5] from 35 s to 110 s, which is why tracked obstacles keep the static
+/// band by default. Both are asserted so that a change shows here.
+#[test]
+fn the_tracker_filter_in_the_intercepting_vehicle_world() {
+    let s = run("field-intercepting-vehicle", "static");
+    let p = run("field-intercepting-vehicle", "predict");
+    let (cs, cp) = (clearance(&s, "bluerov2"), clearance(&p, "bluerov2"));
+    println!(
+        "field-intercepting-vehicle: static {cs:.3} m, {} contacts; predict {cp:.3} m, {} contacts",
+        s.collisions.len(),
+        p.collisions.len()
+    );
+    assert!(s.collisions.is_empty());
+    assert!(
+        cs > 0.8,
+        "static band with the filter: {cs:.3} m (0.679 m with the hold)"
+    );
+    assert!(
+        !p.collisions.is_empty(),
+        "the predicting band no longer collides with the tracked ROV ({cp:.3} m): \
+         make it the default for tracked obstacles and update the docs"
+    );
+}
