@@ -5,7 +5,7 @@
 //! about 5 min on two cores; command and results in docs/sweeps.md). To keep CI cheap this
 //! test flies a seeded subset of the same kind of scenario: 32 crossings drawn here by our
 //! own generator (SplitMix64, fixed seed) over the sweep's ranges, each in both modes,
-//! 64 runs of about 1.5 s of CPU each, on two threads (63 s measured on two loaded cores). The
+//! 64 runs of about 1 s of CPU each, on two threads (33 s measured on two cores, 63 s loaded). The
 //! full simulator is used rather than a planner-level loop because the failures the sweep
 //! found (d_safe broken while the vehicle tracks a band that gave way in time) are in the
 //! closed loop: a kinematic stand-in for the vehicle would not show them.
