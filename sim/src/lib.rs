@@ -21,7 +21,7 @@
 //! | [`faults`] | the world's `[[faults]]`, applied at their time (issue 16) |
 //! | [`physics`] | the Rapier world: vehicle, obstacles, contacts |
 //! | [`sensors`] | USBL, depth, compass, DVL, gyro, obstacle tracker; sensor faults |
-//! | [`scenario`] | world files: format, validation, located errors |
+//! | [`scenario`] | world files: format, validation, located errors (the `seaband-scenario` crate, re-exported) |
 //! | [`build`] | from a world file to the objects of a run |
 //! | [`motion`], [`net_pen`], [`obj`] | obstacle motions, the net pen, OBJ meshes |
 //! | [`gnc`] | the loop of Fig. 3 / Fig. 11 |
@@ -54,11 +54,14 @@ pub mod physics;
 pub mod recording;
 pub mod report;
 pub mod rng;
-pub mod scenario;
 pub mod sensors;
 pub mod sil;
 pub mod telemetry;
 pub mod thrusters;
+
+/// The world-file format: the `seaband-scenario` crate, re-exported so
+/// `seaband_sim::scenario::...` paths keep working.
+pub use seaband_scenario as scenario;
 
 /// The world files (`*.toml`) of a directory, sorted by name.
 pub fn worlds_in(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {

@@ -1,3 +1,5 @@
+//! # seaband-scenario
+//!
 //! World files: the scenario format, its validation, and where errors are.
 //!
 //! A world is a TOML file (see `worlds/` and `sim/README.md`) with a vehicle,
@@ -5,6 +7,11 @@
 //! expectations that must hold at the end of the run. [`load_world`] reads,
 //! parses (unknown fields rejected) and validates it, returning every error
 //! with file, line, column and field, and what would be valid.
+//!
+//! This crate knows no physics (no Rapier, no Rerun): the simulator
+//! (`seaband-sim`, which re-exports it as `seaband_sim::scenario`) builds its
+//! worlds from it, and the driver (`seaband-driver`) reads the virtual
+//! obstacles of a world file through it, with the same diagnostics.
 
 mod diagnostic;
 mod format;

@@ -369,7 +369,7 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
 }
 
 /// `[[faults]]`: times, numbers and sensor names (thruster indices are checked against
-/// the vehicle when the world is built, see `crate::build`).
+/// the vehicle when the world is built, see `seaband_sim::build`).
 fn check_faults(c: &mut Checker<'_>, w: &WorldFile) {
     for (i, entry) in w.faults.iter().enumerate() {
         let p = format!("faults[{i}]");
