@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use seaband_sim::scenario::load_world;
 
 fn world_run(c: &mut Criterion, name: &str) {
@@ -13,15 +13,12 @@ fn world_run(c: &mut Criterion, name: &str) {
         .join(format!("{name}.toml"));
     let world = load_world(&path).expect("world loads");
     let built = build(&world).expect("world builds");
-    let probe =
-        run_world(&world, &built, &RunOptions::default(), None, None, None).expect("world runs");
+    let probe = run(&built, &RunOptions::default()).expect("world runs");
     let simulated = probe.metrics.duration_s;
     let mut group = c.benchmark_group("world");
     group.sample_size(10);
     group.bench_function(format!("{name} ({simulated:.0} s simulated)"), |b| {
-        b.iter(|| {
-            run_world(&world, &built, &RunOptions::default(), None, None, None).expect("world runs")
-        })
+        b.iter(|| run(&built, &RunOptions::default()).expect("world runs"))
     });
     group.finish();
 }

@@ -30,11 +30,13 @@
 //! | [`external`], [`sil`] | software in the loop |
 //!
 //! ```no_run
-//! use seaband_sim::{build::build, gnc::{run_world, RunOptions}, scenario::load_world};
+//! use seaband_sim::{build::build, gnc::{RunOptions, SimRun}, scenario::load_world};
 //!
 //! let world = load_world("worlds/field-virtual-obstacles.toml".as_ref())?;
 //! let built = build(&world)?;
-//! let out = run_world(&world, &built, &RunOptions::default(), None, None, None)?;
+//! let mut run = SimRun::new(&built, &RunOptions::default())?;
+//! while run.step()? {}
+//! let out = run.finish();
 //! assert!(out.metrics.passed, "{:#?}", out.metrics.expectations);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, nominal_model, nominal_models, run_world};
+use seaband_sim::gnc::{RunOptions, nominal_model, nominal_models, run};
 use seaband_sim::scenario::{LoadedWorld, load_world};
 use seaband_vehicles::VehicleModel;
 
@@ -94,9 +94,7 @@ fn the_controllers_model_changes_the_run() {
             collect_series: true,
             ..RunOptions::default()
         };
-        run_world(&w, &built, &options, None, None, None)
-            .unwrap()
-            .series
+        run(&built, &options).unwrap().series
     };
     let default = run(None);
     let explicit = run(Some(0.1));

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use seaband_sim::scenario::parse_world;
 
 /// `PROPTEST_CASES` if set, else `default`.
@@ -271,7 +271,7 @@ proptest! {
         if std::env::var_os("SEABAND_FUZZ_VERBOSE").is_some() {
             eprintln!("ran: {}", faults.join(" | ").replace('\n', " "));
         }
-        let out = run_world(&world, &built, &RunOptions::default(), None, None, None);
+        let out = run(&built, &RunOptions::default());
         let out = out.map_err(|e| TestCaseError::fail(format!("{e}\n{}", faults.join("\n"))))?;
         let due = built.faults.iter().filter(|f| f.t_s <= 5.0).count();
         prop_assert!(out.metrics.faults.len() <= due);

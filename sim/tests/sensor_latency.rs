@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use seaband_sim::scenario::load_world;
 
 /// Mean horizontal estimation error (m) over a run's GNC steps, with the USBL
@@ -19,7 +19,7 @@ fn mean_horizontal_error(latency_s: f64) -> f64 {
         collect_series: true,
         ..RunOptions::default()
     };
-    let out = run_world(&w, &built, &options, None, None, None).unwrap();
+    let out = run(&built, &options).unwrap();
     let s = &out.series;
     assert!(s.len() > 1000, "{} steps", s.len());
     s.iter()

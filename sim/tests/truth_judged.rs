@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use seaband_sim::scenario::load_world;
 
 fn world(name: &str) -> seaband_sim::scenario::LoadedWorld {
@@ -31,7 +31,7 @@ fn a_waypoint_counts_only_where_the_true_position_reached_it() {
         collect_series: true,
         ..RunOptions::default()
     };
-    let out = run_world(&w, &built, &options, None, None, None).unwrap();
+    let out = run(&built, &options).unwrap();
     let m = &out.metrics;
     let drift = out
         .series
@@ -85,7 +85,7 @@ fn both_the_estimate_and_the_truth_are_reported() {
     let mut built = build(&w).unwrap();
     built.sensors.usbl.enabled = false;
     built.sensors.dvl.enabled = false;
-    let out = run_world(&w, &built, &RunOptions::default(), None, None, None).unwrap();
+    let out = run(&built, &RunOptions::default()).unwrap();
     let m = &out.metrics;
     assert!(m.waypoints_popped > 0);
     assert!(m.estimation.samples > 0);
@@ -113,7 +113,7 @@ fn both_the_estimate_and_the_truth_are_reported() {
 
     let w = world("sim-dynamic-obstacles");
     let built = build(&w).unwrap();
-    let out = run_world(&w, &built, &RunOptions::default(), None, None, None).unwrap();
+    let out = run(&built, &RunOptions::default()).unwrap();
     let m = &out.metrics;
     assert_eq!(m.estimation.samples, 0, "truth fed back: no estimator");
     for wp in &m.waypoints {

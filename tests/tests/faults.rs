@@ -4,12 +4,12 @@
 //! the vehicle.
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, RunOutput, run_world};
+use seaband_sim::gnc::{RunOptions, RunOutput};
 use seaband_sim::scenario::{LoadedWorld, load_world, parse_world};
 
 fn run(world: &LoadedWorld) -> RunOutput {
     let built = build(world).unwrap_or_else(|e| panic!("{e}"));
-    run_world(world, &built, &RunOptions::default(), None, None, None)
+    seaband_sim::gnc::run(&built, &RunOptions::default())
         .unwrap_or_else(|e| panic!("{}: {e}", world.name()))
 }
 

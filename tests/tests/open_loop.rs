@@ -2,7 +2,7 @@
 //! Rapier vehicle, and its steady surge speed is the thrust/drag balance of App. A.
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use seaband_sim::scenario::parse_world;
 
 const WORLD: &str = r#"
@@ -29,7 +29,7 @@ fn thruster_schedule_reaches_the_drag_balance() {
         collect_series: true,
         ..Default::default()
     };
-    let out = run_world(&world, &built, &opts, None, None, None).unwrap();
+    let out = run(&built, &opts).unwrap();
     let last = out.series.last().unwrap();
     // X = 4 · 20 N · cos 35° (App. A, B row 1); 250 u + 350 u² = X.
     let x = 4.0 * 20.0 * 35f64.to_radians().cos();
@@ -134,7 +134,7 @@ depths_m = [{depths}]
             collect_series: true,
             ..Default::default()
         };
-        let out = run_world(&world, &built, &opts, None, None, None).unwrap();
+        let out = run(&built, &opts).unwrap();
         let hit = out
             .metrics
             .collisions

@@ -15,17 +15,17 @@ use seaband_driver::navigator::{NavStatus, Navigator};
 use seaband_gnc::{ControllerConfig, NavState, Pilot, PilotStatus};
 use seaband_planner::{BandStatus, ObstacleSet, Vec3};
 use seaband_sim::build::load;
-use seaband_sim::gnc::{RunOptions, pilot_config, run_world};
+use seaband_sim::gnc::{RunOptions, pilot_config, run};
 
 #[test]
 fn the_driver_plans_what_the_simulator_plans_along_6_2_2() {
     let root = seaband_tests::workspace();
-    let (world, built) = load(&root.join("worlds/field-virtual-obstacles.toml")).unwrap();
+    let (_world, built) = load(&root.join("worlds/field-virtual-obstacles.toml")).unwrap();
     let opts = RunOptions {
         collect_series: true,
         ..Default::default()
     };
-    let run = run_world(&world, &built, &opts, None, None, None).unwrap();
+    let run = run(&built, &opts).unwrap();
     assert!(run.series.len() > 1000, "{} GNC steps", run.series.len());
 
     // The simulator's pilot, planning only (its controller has the perturbed model; the

@@ -2,7 +2,7 @@
 //! `seaband test worlds/`, in-process.
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, SimRun, run};
 use seaband_sim::scenario::load_world;
 
 #[test]
@@ -17,7 +17,7 @@ fn every_world_meets_its_expectations() {
     for path in &files {
         let world = load_world(path).unwrap_or_else(|e| panic!("{e}"));
         let built = build(&world).unwrap_or_else(|e| panic!("{e}"));
-        let out = run_world(&world, &built, &RunOptions::default(), None, None, None)
+        let out = run(&built, &RunOptions::default())
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         for e in out.metrics.expectations.iter().filter(|e| !e.passed) {
             failures.push(format!(
@@ -92,7 +92,7 @@ fn avoidance_is_necessary_in_the_dynamic_obstacle_world() {
     let blind = text.replacen("[planner]\n", "[planner]\nenabled = false\n", 1);
     let world = seaband_sim::scenario::parse_world(&blind, &path).unwrap_or_else(|e| panic!("{e}"));
     let built = build(&world).unwrap();
-    let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+    let out = run(&built, &RunOptions::default()).unwrap();
     assert!(
         !out.metrics.collisions.is_empty(),
         "without avoidance the vehicle should hit an obstacle: {:?}",
@@ -173,15 +173,11 @@ fn the_docking_vessel_does_not_force_a_replan_a_known_failure() {
             seaband_sim::scenario::parse_world(text, &path).unwrap_or_else(|e| panic!("{e}"));
         let built = build(&world).unwrap();
         let mut probe = BandProbe::default();
-        let out = run_world(
-            &world,
-            &built,
-            &RunOptions::default(),
-            Some(&mut probe),
-            None,
-            None,
-        )
-        .unwrap();
+        let out = SimRun::new(&built, &RunOptions::default())
+            .unwrap()
+            .with_sink(Some(&mut probe))
+            .run_to_end()
+            .unwrap();
         (out, probe)
     };
     let (with_out, with) = run(&text);
@@ -260,7 +256,7 @@ fn without_the_fallback_the_stuck_worlds_are_reported_and_never_ok() {
             seaband_sim::scenario::parse_world(&alone, &path).unwrap_or_else(|e| panic!("{e}"));
         let built = build(&world).unwrap();
         assert!(!built.fallback.enabled);
-        let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+        let out = run(&built, &RunOptions::default()).unwrap();
         let p = &out.metrics.planner;
         assert_eq!(p.ok, 0, "{name}: the band alone must never be Ok: {p:?}");
         assert!(p.stuck > 0, "{name}: the stuck detector must report: {p:?}");
@@ -284,7 +280,7 @@ fn dynamic_world_outcome(obstacle_motion: &str) -> (f64, usize, bool) {
     );
     let world = seaband_sim::scenario::parse_world(&text, &path).unwrap_or_else(|e| panic!("{e}"));
     let built = build(&world).unwrap();
-    let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+    let out = run(&built, &RunOptions::default()).unwrap();
     let least = out
         .metrics
         .clearances
@@ -328,9 +324,7 @@ fn u_trap_run(extra: &str, duration_s: f64) -> seaband_sim::metrics::RunMetrics 
     let world =
         seaband_sim::scenario::parse_world(&edited, &path).unwrap_or_else(|e| panic!("{e}"));
     let built = build(&world).unwrap();
-    run_world(&world, &built, &RunOptions::default(), None, None, None)
-        .unwrap()
-        .metrics
+    run(&built, &RunOptions::default()).unwrap().metrics
 }
 
 #[test]
@@ -365,7 +359,7 @@ fn each_net_pen_is_its_own_target() {
     let built = build(&world).unwrap();
     let names: Vec<&str> = built.net_pens.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["west_pen", "east_pen"]);
-    let out = run_world(&world, &built, &RunOptions::default(), None, None, None).unwrap();
+    let out = run(&built, &RunOptions::default()).unwrap();
     let m = &out.metrics;
     let west = m.clearance("west_pen").expect("a clearance to west_pen");
     let east = m.clearance("east_pen").expect("a clearance to east_pen");

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 use serde::Serialize;
 
 /// Arguments of `seaband bench`.
@@ -45,7 +45,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut results = Vec::new();
     for path in files {
-        let (world, built) = match seaband_sim::build::load(&path) {
+        let (_world, built) = match seaband_sim::build::load(&path) {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("{e}");
@@ -56,7 +56,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         let mut best_wall = f64::INFINITY;
         for _ in 0..args.repeat.max(1) {
             let t0 = Instant::now();
-            let out = run_world(&world, &built, &RunOptions::default(), None, None, None)?;
+            let out = run(&built, &RunOptions::default())?;
             let wall = t0.elapsed().as_secs_f64();
             if wall < best_wall {
                 best_wall = wall;

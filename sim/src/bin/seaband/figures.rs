@@ -20,7 +20,7 @@ use anyhow::{Context, bail};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 
 use crate::band::BandChoice;
 
@@ -85,7 +85,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
             let csv = args.csv_dir.join(format!("{stem}-{}.csv", band.name()));
             let mut d_safe = None;
             if !args.no_run {
-                let (world, mut built) =
+                let (_world, mut built) =
                     seaband_sim::build::load(&world_path).map_err(|e| anyhow::anyhow!("{e}"))?;
                 crate::band::apply(Some(*band), &mut built);
                 d_safe = Some(built.band.d_safe);
@@ -95,7 +95,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
                     collect_series: true,
                     progress_every_s: None,
                 };
-                let out = run_world(&world, &built, &options, None, None, None)
+                let out = run(&built, &options)
                     .with_context(|| format!("run of {} failed", world_path.display()))?;
                 seaband_sim::report::write_csv(&csv, &out.series)
                     .with_context(|| format!("cannot write {}", csv.display()))?;

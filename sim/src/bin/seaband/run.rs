@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use seaband_sim::gnc::{RunOptions, RunOutput, run_world};
+use seaband_sim::gnc::{RunOptions, RunOutput, SimRun};
 use seaband_sim::telemetry::TelemetrySink;
 
 /// Arguments of `seaband run`.
@@ -116,7 +116,13 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     };
     let progress: Option<&mut dyn FnMut(f64, f64)> =
         if show_progress { Some(&mut bar) } else { None };
-    let out = run_world(&world, &built, &options, sink, external, progress)
+    let out = SimRun::new(&built, &options)
+        .and_then(|run| {
+            run.with_sink(sink)
+                .with_external(external)
+                .with_progress(progress)
+                .run_to_end()
+        })
         .with_context(|| format!("run of {} failed", args.world.display()))?;
     if show_progress {
         eprint!("\r{:60}\r", "");

@@ -146,7 +146,7 @@ struct BenchArgs {
 
 /// Loads `world` (a world file as a table, relative paths against `source`), builds it and
 /// runs it, with `sink` recording if given. The one place `seaband sweep` calls the
-/// simulator (`scenario::parse_world`, `build::build`, `gnc::run_world`).
+/// simulator (`scenario::parse_world`, `build::build`, `gnc::run_with_sink`).
 fn simulate(
     world: &toml::Table,
     source: &Path,
@@ -162,8 +162,7 @@ fn simulate(
         return Ok(None);
     }
     let options = seaband_sim::gnc::RunOptions::default();
-    let out = seaband_sim::gnc::run_world(&loaded, &built, &options, sink, None, None)
-        .map_err(|e| e.to_string())?;
+    let out = seaband_sim::gnc::run_with_sink(&built, &options, sink).map_err(|e| e.to_string())?;
     Ok(Some(Simulated { loaded, built, out }))
 }
 

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 
 /// Arguments of `seaband test`.
 #[derive(Debug, clap::Args)]
@@ -66,9 +66,9 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         };
         let outcome = match seaband_sim::build::load(&path) {
             Err(e) => failed_to_load(e.to_string().lines().next().unwrap_or("invalid").into()),
-            Ok((world, mut built)) => {
+            Ok((_world, mut built)) => {
                 crate::band::apply(args.band, &mut built);
-                match run_world(&world, &built, &RunOptions::default(), None, None, None) {
+                match run(&built, &RunOptions::default()) {
                     Err(e) => Outcome {
                         seconds: started.elapsed().as_secs_f64(),
                         ..failed_to_load(e.to_string())
