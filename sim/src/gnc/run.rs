@@ -301,7 +301,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
             self.metrics.fault(t, f.kind, &f.text);
             self.log.emit(t, EventLevel::Warn, "fault", f.text);
         }
-        if k % self.gnc_every == 0 {
+        if k.is_multiple_of(self.gnc_every) {
             self.gnc_step(k, t, &truth);
         }
         self.physics_step(k, t)?;
@@ -737,7 +737,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
         }
         // The net deforms slowly next to the vehicle's time scales: its mesh is updated
         // once per simulated second (NET_UPDATE_S).
-        if k % ((NET_UPDATE_S / dt).round().max(1.0) as u64) == 0 {
+        if k.is_multiple_of((NET_UPDATE_S / dt).round().max(1.0) as u64) {
             for (pen, net) in self.built.net_pens.iter().zip(self.nets.iter_mut()) {
                 if !pen.deforming {
                     continue;
@@ -796,7 +796,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
             }
         }
         // The net is a large mesh: its clearance is sampled at the GNC rate.
-        if k % self.gnc_every == 0 {
+        if k.is_multiple_of(self.gnc_every) {
             for net in &self.nets {
                 if let Some(d) = net.clearance(&self.physics, &p) {
                     self.metrics.clearance(net.target, t_after, d);
