@@ -123,6 +123,19 @@ pub(crate) fn check_finite_numbers(checker: &mut Checker<'_>, root: &DeTable<'_>
 
 /// Range and consistency checks of a parsed world.
 pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
+    check_rates(c, w);
+    check_vehicle(c, w, base_dir);
+    check_mission(c, w);
+    check_environment(c, w);
+    let names = check_obstacles(c, w, base_dir);
+    check_net_pens(c, w, &names);
+    check_waypoints_clear(c, w);
+    check_expectations(c, w, &names);
+    check_faults(c, w);
+}
+
+/// `[world]`: duration and rates.
+fn check_rates(c: &mut Checker<'_>, w: &WorldFile) {
     c.positive("world.duration_s", w.world.duration_s, "s");
     c.positive("world.physics_rate_hz", w.world.physics_rate_hz, "Hz");
     c.positive("world.gnc_rate_hz", w.world.gnc_rate_hz, "Hz");
@@ -148,7 +161,10 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             "100 Hz is the default",
         );
     }
+}
 
+/// `[vehicle]`: start, clearance radius, rate limit, and that its file exists.
+fn check_vehicle(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
     c.finite3("vehicle.start", &w.vehicle.start);
     c.non_negative(
         "vehicle.clearance_radius_m",
@@ -170,8 +186,10 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             "give a path relative to the world file, or a built-in vehicle: `argus_mini`, `bluerov2`",
         );
     }
+}
 
-    // Mission.
+/// `[mission]`: waypoints, acceptance radius, laps.
+fn check_mission(c: &mut Checker<'_>, w: &WorldFile) {
     if w.mission.waypoints.is_empty() {
         c.error(
             "mission.waypoints",
@@ -192,8 +210,10 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             "use laps = 1 or more",
         );
     }
+}
 
-    // Environment.
+/// `[environment]`: current, waves, seafloor.
+fn check_environment(c: &mut Checker<'_>, w: &WorldFile) {
     if let Some(cur) = &w.environment.current {
         c.non_negative("environment.current.speed_m_s", cur.speed_m_s, "m/s");
     }
@@ -214,8 +234,11 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
     if let Some(sf) = &w.environment.seafloor {
         check_seafloor(c, sf);
     }
+}
 
-    // Obstacles.
+/// `[[obstacles]]`: unique, allowed names, positions, shapes and motions. Returns the
+/// obstacles' names.
+fn check_obstacles<'w>(c: &mut Checker<'_>, w: &'w WorldFile, base_dir: &Path) -> HashSet<&'w str> {
     let mut names = HashSet::new();
     for (i, o) in w.obstacles.iter().enumerate() {
         let p = format!("obstacles[{i}]");
@@ -239,7 +262,11 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             check_motion(c, &p, m);
         }
     }
+    names
+}
 
+/// `[net_pen]` / `[[net_pens]]`: names (unique, not an obstacle's) and dimensions.
+fn check_net_pens(c: &mut Checker<'_>, w: &WorldFile, names: &HashSet<&str>) {
     if w.net_pen.is_some() && !w.net_pens.is_empty() {
         c.error(
             "net_pens",
@@ -295,8 +322,10 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             c.error(&format!("{p}.rings"), "at least 1 ring", "default 8");
         }
     }
+}
 
-    // A waypoint inside an obstacle (at t = 0) cannot be reached safely: warn.
+/// A waypoint inside an obstacle (at t = 0) cannot be reached safely: warn.
+fn check_waypoints_clear(c: &mut Checker<'_>, w: &WorldFile) {
     for (i, wp) in w.mission.waypoints.iter().enumerate() {
         for o in &w.obstacles {
             if inside_at_start(o, wp) {
@@ -308,8 +337,10 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             }
         }
     }
+}
 
-    // Expectations refer to things that exist.
+/// `[[expect]]`: expectations refer to things that exist, with finite bounds.
+fn check_expectations(c: &mut Checker<'_>, w: &WorldFile, names: &HashSet<&str>) {
     for (i, entry) in w.expect.iter().enumerate() {
         let p = format!("expect[{i}]");
         if entry
@@ -365,7 +396,6 @@ pub(crate) fn check_world(c: &mut Checker<'_>, w: &WorldFile, base_dir: &Path) {
             Expectation::AllWaypointsReached {} | Expectation::NoCollision {} => {}
         }
     }
-    check_faults(c, w);
 }
 
 /// `[[faults]]`: times, numbers and sensor names (thruster indices are checked against

@@ -72,6 +72,29 @@ fn fmt_m(x: f64) -> String {
     }
 }
 
+/// One line per waypoint: where it is, and when it was reached or why not.
+fn write_waypoints(s: &mut String, m: &crate::metrics::RunMetrics) {
+    for w in &m.waypoints {
+        let _ = writeln!(
+            s,
+            "    #{:<2} [{:6.2}, {:6.2}, {:5.2}]  {}",
+            w.index + 1,
+            w.position[0],
+            w.position[1],
+            w.position[2],
+            match (w.reached_at_s, w.popped_at_s) {
+                (Some(t), _) => format!("reached at {t:7.1} s"),
+                (None, Some(p)) => format!(
+                    "not reached: popped on the estimate at {p:.1} s, truth {} away (closest {} before the next pop)",
+                    fmt_m(w.true_distance_at_pop_m.unwrap_or(f64::MAX)),
+                    fmt_m(w.closest_as_target_m)
+                ),
+                (None, None) => format!("not reached (closest {})", fmt_m(w.closest_m)),
+            }
+        );
+    }
+}
+
 /// The human summary of a run.
 pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> String {
     let m = &out.metrics;
@@ -115,25 +138,7 @@ pub fn summary(world: &LoadedWorld, built: &BuiltWorld, out: &RunOutput) -> Stri
         m.path_length_m,
         m.duration_s
     );
-    for w in &m.waypoints {
-        let _ = writeln!(
-            s,
-            "    #{:<2} [{:6.2}, {:6.2}, {:5.2}]  {}",
-            w.index + 1,
-            w.position[0],
-            w.position[1],
-            w.position[2],
-            match (w.reached_at_s, w.popped_at_s) {
-                (Some(t), _) => format!("reached at {t:7.1} s"),
-                (None, Some(p)) => format!(
-                    "not reached: popped on the estimate at {p:.1} s, truth {} away (closest {} before the next pop)",
-                    fmt_m(w.true_distance_at_pop_m.unwrap_or(f64::MAX)),
-                    fmt_m(w.closest_as_target_m)
-                ),
-                (None, None) => format!("not reached (closest {})", fmt_m(w.closest_m)),
-            }
-        );
-    }
+    write_waypoints(&mut s, m);
     let _ = writeln!(
         s,
         "  clearance    (vehicle centre to surface; d_safe = {:.2} m)",
