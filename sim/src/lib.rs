@@ -16,7 +16,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`hydro`] | the Rapier plugin: Eq. (1) applied to a rigid body |
-//! | [`environment`] | current, waves, seafloor |
+//! | [`environment`] | current, waves |
 //! | [`thrusters`] | allocation, saturation, rate limit, thruster faults, fault-tolerant allocation |
 //! | [`faults`] | the world's `[[faults]]`, applied at their time (issue 16) |
 //! | [`physics`] | the Rapier world: vehicle, obstacles, contacts |

@@ -52,7 +52,9 @@ use rapier3d_f64::prelude::{
 use seaband_vehicles::{CollisionShape, VehicleModel};
 use serde::Deserialize;
 
-use crate::environment::{Environment, Seafloor};
+use seaband_planner::{Obstacle, Seafloor};
+
+use crate::environment::Environment;
 use crate::hydro::{HydroError, HydroVehicle, VehicleState};
 
 /// Physics settings of a world.
@@ -91,7 +93,7 @@ pub enum PhysicsError {
     NotFinite(String),
     /// The seafloor parameters are invalid.
     #[error("seafloor: {0}")]
-    Seafloor(#[from] crate::environment::WaveError),
+    Seafloor(String),
 }
 
 /// A contact starting or ending between two named bodies.
@@ -310,19 +312,39 @@ impl PhysicsWorld {
 
     /// Adds the seafloor as a fixed body named `"seafloor"` (nothing for [`Seafloor::None`]).
     ///
+    /// The seafloor is the planner's model (`seaband_planner::Seafloor`, the band's
+    /// `z_max(x, y)` of Eq. 3), so the vehicle touches the bottom the band keeps clear of:
+    /// a flat bottom is a half-space whose outward normal points up (`−z`), a grid is the
+    /// planner's own heightfield shape ([`Obstacle::heightfield`]).
+    ///
     /// # Errors
-    /// Invalid seafloor parameters, or as [`Self::add_body`].
+    /// [`PhysicsError::Seafloor`] for a flat depth that is not finite and positive, or a
+    /// grid parry refuses; as [`Self::add_body`].
     pub fn add_seafloor(
         &mut self,
         seafloor: &Seafloor,
     ) -> Result<Option<RigidBodyHandle>, PhysicsError> {
-        seafloor.validate()?;
-        match seafloor.shape() {
-            Some((shape, pose)) => self
-                .add_body("seafloor", shape, pose, BodyKind::Fixed)
-                .map(Some),
-            None => Ok(None),
-        }
+        let (shape, pose) = match seafloor {
+            Seafloor::None => return Ok(None),
+            Seafloor::Flat { depth } => {
+                if !(depth.is_finite() && *depth > 0.0) {
+                    return Err(PhysicsError::Seafloor(format!(
+                        "depth {depth} m: expected a finite depth > 0 m"
+                    )));
+                }
+                (
+                    SharedShape::halfspace(Vector::new(0.0, 0.0, -1.0)),
+                    Pose::from_translation(Vector::new(0.0, 0.0, *depth)),
+                )
+            }
+            Seafloor::Heightfield(grid) => {
+                let o = Obstacle::heightfield(grid)
+                    .map_err(|e| PhysicsError::Seafloor(e.to_string()))?;
+                (o.shape, o.pose)
+            }
+        };
+        self.add_body("seafloor", shape, pose, BodyKind::Fixed)
+            .map(Some)
     }
 
     /// Moves a kinematic body to `pose` over the next step (its velocity follows).

@@ -120,6 +120,34 @@ pub enum SeafloorGeometry {
     },
 }
 
+impl SeafloorGeometry {
+    /// The recording's view of the planner's seafloor (the one model the band, the
+    /// collider and the recording share); `None` without a seafloor.
+    pub fn of(seafloor: &seaband_planner::Seafloor) -> Option<Self> {
+        match seafloor {
+            seaband_planner::Seafloor::None => None,
+            seaband_planner::Seafloor::Flat { depth } => Some(Self::Flat { depth: *depth }),
+            seaband_planner::Seafloor::Heightfield(grid) => {
+                let (nx, ny) = grid.dims();
+                let (x0, y0) = grid.origin();
+                let (dx, dy) = grid.spacing();
+                // The planner's depths are `[j·nx + i]` (i along x); the recording's rows
+                // are along x: `[i·ny + j]`.
+                let depths = (0..nx)
+                    .flat_map(|i| (0..ny).map(move |j| grid.depths()[j * nx + i]))
+                    .collect();
+                Some(Self::Grid {
+                    origin: [x0, y0],
+                    cell: [dx, dy],
+                    nrows: nx,
+                    ncols: ny,
+                    depths,
+                })
+            }
+        }
+    }
+}
+
 /// Per-bubble forces by kind (artificial, planner units), for the force arrows.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BubbleForces {

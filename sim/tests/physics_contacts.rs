@@ -3,7 +3,7 @@
 use nalgebra::Vector4;
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::prelude::SharedShape;
-use seaband_sim::environment::Seafloor;
+use seaband_planner::{HeightGrid, Seafloor};
 use seaband_sim::physics::{BodyKind, PhysicsConfig, PhysicsWorld};
 use seaband_vehicles::builtin;
 
@@ -71,7 +71,7 @@ fn sinking_onto_the_seafloor_reports_a_contact() {
             &Vector4::new(0.0, 0.0, 2.0, 0.0),
         )
         .unwrap();
-    w.add_seafloor(&Seafloor::Flat { depth_m: 3.0 }).unwrap();
+    w.add_seafloor(&Seafloor::Flat { depth: 3.0 }).unwrap();
     let mut events = Vec::new();
     for _ in 0..2000 {
         w.set_vehicle_thrust(id, &Vector4::new(0.0, 0.0, 150.0, 0.0));
@@ -145,14 +145,17 @@ fn duplicate_names_are_rejected() {
 fn a_heightfield_seafloor_is_hit_where_it_is_shallow() {
     let mut w = PhysicsWorld::new(PhysicsConfig::default()).unwrap();
     // A slope: 4 m deep at x = −10, 2 m deep at x = +10.
-    let floor = Seafloor::Heightfield {
-        origin_x_m: -10.0,
-        origin_y_m: -10.0,
-        cell_m: 10.0,
-        columns: 3,
-        depths_m: vec![4.0, 3.0, 2.0, 4.0, 3.0, 2.0, 4.0, 3.0, 2.0],
-    };
-    assert_eq!(floor.depth_at(5.0, 0.0), Some(2.5));
+    let floor = Seafloor::Heightfield(
+        HeightGrid::new(
+            (-10.0, -10.0),
+            (10.0, 10.0),
+            3,
+            3,
+            vec![4.0, 3.0, 2.0, 4.0, 3.0, 2.0, 4.0, 3.0, 2.0],
+        )
+        .unwrap(),
+    );
+    assert_eq!(floor.z_max(5.0, 0.0), Some(2.5));
     w.add_seafloor(&floor).unwrap();
     let id = w
         .add_vehicle(
@@ -176,14 +179,14 @@ fn a_heightfield_seafloor_is_hit_where_it_is_shallow() {
     assert_eq!(e.body_b, "seafloor");
     // Resting on the slope: the hull bottom (z + 0.25 m) near the local depth.
     let s = w.vehicle_state(id).unwrap();
-    let d = floor.depth_at(s.eta[0], s.eta[1]).unwrap();
+    let d = floor.z_max(s.eta[0], s.eta[1]).unwrap();
     assert!(
         s.eta[2] + 0.25 < d + 0.1,
         "hull bottom {} vs floor {d}",
         s.eta[2] + 0.25
     );
     assert!(s.eta[2] > 1.5, "it did sink: z = {}", s.eta[2]);
-    let invalid = Seafloor::Flat { depth_m: f64::NAN };
+    let invalid = Seafloor::Flat { depth: f64::NAN };
     assert!(w.add_seafloor(&invalid).is_err());
 }
 

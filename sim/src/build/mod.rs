@@ -24,7 +24,7 @@ use crate::net_pen::NetPen;
 use crate::scenario::{
     Diagnostic, EnvironmentSection, ExpectEntry, LoadedWorld, ScenarioError, Severity,
 };
-use crate::telemetry::{SeafloorGeometry, ShapeGeometry};
+use crate::telemetry::ShapeGeometry;
 
 mod obstacles;
 mod presets;
@@ -132,10 +132,9 @@ pub struct BuiltWorld {
     /// Net pens (`[net_pen]` or `[[net_pens]]`), in file order, each with its name
     /// ([`NetPen::name`]).
     pub net_pens: Vec<NetPen>,
-    /// Seafloor for the planner.
+    /// The seafloor: the planner's `z_max(x, y)` (Eq. 3), the physics' collider and the
+    /// recording's geometry ([`crate::telemetry::SeafloorGeometry::of`]) alike.
     pub seafloor: Seafloor,
-    /// Seafloor for the recording.
-    pub seafloor_geometry: Option<SeafloorGeometry>,
     /// Mission waypoints, laps unrolled and the return leg appended (m, NED).
     pub mission: Vec<[f64; 3]>,
     /// Acceptance radius (m).
@@ -223,15 +222,12 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
     let sensors = presets::sensors(&mut found);
     let obstacles = obstacles::obstacles(&mut found);
     let net_pens = obstacles::net_pens(f);
-    let (seafloor, seafloor_geometry) = match &f.environment.seafloor {
-        None => (Seafloor::None, None),
-        Some(s) => match seafloor::seafloor(s) {
-            Ok(x) => x,
-            Err(e) => {
-                found.error("environment.seafloor", e, "");
-                (Seafloor::None, None)
-            }
-        },
+    let seafloor = match &f.environment.seafloor {
+        None => Seafloor::None,
+        Some(s) => seafloor::seafloor(s).unwrap_or_else(|e| {
+            found.error("environment.seafloor", e, "");
+            Seafloor::None
+        }),
     };
     let mission = mission(world);
     let acceptance_radius = f
@@ -290,7 +286,6 @@ pub fn build(world: &LoadedWorld) -> Result<BuiltWorld, ScenarioError> {
         obstacles,
         net_pens,
         seafloor,
-        seafloor_geometry,
         mission,
         acceptance_radius,
         warnings: found.warnings,

@@ -4,18 +4,12 @@
 use seaband_planner::{HeightGrid, Seafloor};
 
 use crate::scenario::SeafloorSection;
-use crate::telemetry::SeafloorGeometry;
 
 /// The seafloor of `[environment] seafloor`: the planner's model (flat, or a heightfield
-/// grid) and the recording's geometry.
-pub(super) fn seafloor(
-    s: &SeafloorSection,
-) -> Result<(Seafloor, Option<SeafloorGeometry>), String> {
+/// grid), which the physics and the recording use too.
+pub(super) fn seafloor(s: &SeafloorSection) -> Result<Seafloor, String> {
     if let (Some(d), None, None) = (s.depth_m, &s.depths_m, s.slope) {
-        return Ok((
-            Seafloor::Flat { depth: d },
-            Some(SeafloorGeometry::Flat { depth: d }),
-        ));
+        return Ok(Seafloor::Flat { depth: d });
     }
     // Grid rows along x, columns along y.
     let (origin, cell, rows): ([f64; 2], [f64; 2], Vec<Vec<f64>>) = match (
@@ -65,14 +59,84 @@ pub(super) fn seafloor(
         depths,
     )
     .map_err(|e| e.to_string())?;
-    Ok((
-        Seafloor::Heightfield(grid),
-        Some(SeafloorGeometry::Grid {
+    Ok(Seafloor::Heightfield(grid))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::telemetry::SeafloorGeometry;
+
+    fn grid_section(depths: Vec<Vec<f64>>) -> SeafloorSection {
+        SeafloorSection {
+            depth_m: None,
+            origin: Some([10.0, -4.0]),
+            cell_m: Some([2.0, 5.0]),
+            depths_m: Some(depths),
+            slope: None,
+            extent: None,
+        }
+    }
+
+    /// One model for the planner and the recording: the file's rows run along x, and the
+    /// recording's grid (rows along x) and the planner's `z_max` agree node for node.
+    #[test]
+    fn the_recording_sees_the_planners_grid_with_rows_along_x() {
+        let rows = vec![vec![3.0, 4.0, 5.0], vec![6.0, 7.0, 8.0]];
+        let floor = seafloor(&grid_section(rows.clone())).unwrap();
+        let Some(SeafloorGeometry::Grid {
             origin,
             cell,
             nrows,
             ncols,
-            depths: rows.into_iter().flatten().collect(),
-        }),
-    ))
+            depths,
+        }) = SeafloorGeometry::of(&floor)
+        else {
+            panic!("a grid: {floor:?}");
+        };
+        assert_eq!(
+            (origin, cell, nrows, ncols),
+            ([10.0, -4.0], [2.0, 5.0], 2, 3)
+        );
+        assert_eq!(depths, rows.concat());
+        for (i, row) in rows.iter().enumerate() {
+            for (j, d) in row.iter().enumerate() {
+                let (x, y) = (10.0 + 2.0 * i as f64, -4.0 + 5.0 * j as f64);
+                assert_eq!(floor.z_max(x, y), Some(*d), "node ({i}, {j})");
+                assert_eq!(depths[i * ncols + j], *d);
+            }
+        }
+    }
+
+    #[test]
+    fn a_flat_floor_and_a_plane() {
+        let flat = SeafloorSection {
+            depth_m: Some(12.0),
+            ..grid_section(Vec::new())
+        };
+        let flat = SeafloorSection {
+            origin: None,
+            cell_m: None,
+            depths_m: None,
+            ..flat
+        };
+        let floor = seafloor(&flat).unwrap();
+        assert_eq!(floor, Seafloor::Flat { depth: 12.0 });
+        assert_eq!(
+            SeafloorGeometry::of(&floor),
+            Some(SeafloorGeometry::Flat { depth: 12.0 })
+        );
+        assert_eq!(SeafloorGeometry::of(&Seafloor::None), None);
+        let plane = SeafloorSection {
+            depth_m: Some(10.0),
+            origin: Some([0.0, 0.0]),
+            cell_m: None,
+            depths_m: None,
+            slope: Some([0.1, -0.05]),
+            extent: Some([0.0, 20.0, 0.0, 40.0]),
+        };
+        let floor = seafloor(&plane).unwrap();
+        assert_eq!(floor.z_max(20.0, 40.0), Some(10.0 + 2.0 - 2.0));
+        assert_eq!(floor.z_max(20.0, 0.0), Some(12.0));
+    }
 }

@@ -1,16 +1,18 @@
-//! The water around the vehicle: ocean current, JONSWAP waves and the seafloor
-//! (paper Sec. 2, App. A, Sec. 5.1.1).
+//! The water around the vehicle: ocean current and JONSWAP waves (paper Sec. 2, App. A,
+//! Sec. 5.1.1).
+//!
+//! The seafloor is not here: one model, `seaband_planner::Seafloor` (Eq. 3), is the band's
+//! `z_max(x, y)`, the physics' collider ([`crate::physics::PhysicsWorld::add_seafloor`])
+//! and the recording's geometry ([`crate::telemetry::SeafloorGeometry::of`]).
 //!
 //! World frame NED, `z` the depth (positive down), sea surface at `z = 0`.
 //! [`Environment::water_at`] gives the [`WaterState`] at a point and time, which
 //! [`crate::hydro::HydroVehicle::apply`] turns into `τ_current` and `τ_wave`.
 
 pub mod current;
-pub mod seafloor;
 pub mod waves;
 
 pub use current::{Current, CurrentModel};
-pub use seafloor::Seafloor;
 pub use waves::{WaveComponent, WaveError, Waves, WavesConfig};
 
 use nalgebra::Vector3;

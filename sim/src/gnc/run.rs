@@ -831,20 +831,10 @@ fn physics_of(built: &BuiltWorld, seed: u64) -> Result<(PhysicsWorld, VehicleId)
     let vid: VehicleId = physics
         .add_vehicle("vehicle", built.vehicle.clone(), &eta0)
         .map_err(|e| RunError::Physics(e.to_string()))?;
-    match &built.seafloor {
-        Seafloor::None => {}
-        Seafloor::Flat { depth } => {
-            physics
-                .add_seafloor(&crate::environment::Seafloor::Flat { depth_m: *depth })
-                .map_err(|e| RunError::Physics(e.to_string()))?;
-        }
-        Seafloor::Heightfield(grid) => {
-            let o = Obstacle::heightfield(grid).map_err(|e| RunError::Physics(e.to_string()))?;
-            physics
-                .add_body("seafloor", o.shape, o.pose, BodyKind::Fixed)
-                .map_err(|e| RunError::Physics(e.to_string()))?;
-        }
-    }
+    // The planner's seafloor is the collider too (one model, Eq. 3).
+    physics
+        .add_seafloor(&built.seafloor)
+        .map_err(|e| RunError::Physics(e.to_string()))?;
     Ok((physics, vid))
 }
 

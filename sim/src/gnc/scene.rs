@@ -9,8 +9,8 @@ use super::{arr, yaw_quat};
 use crate::build::BuiltWorld;
 use crate::physics::PhysicsWorld;
 use crate::telemetry::{
-    BubbleForces as TBubbleForces, Estimate, Pose as TPose, Scene, SceneObstacle, ShapeGeometry,
-    Snapshot, Tracking,
+    BubbleForces as TBubbleForces, Estimate, Pose as TPose, Scene, SceneObstacle, SeafloorGeometry,
+    ShapeGeometry, Snapshot, Tracking,
 };
 
 /// The fixed part of the scene for telemetry.
@@ -62,7 +62,7 @@ pub fn scene_of(built: &BuiltWorld) -> Scene {
         waypoints: built.mission.clone(),
         acceptance_radius: built.acceptance_radius,
         obstacles,
-        seafloor: built.seafloor_geometry.clone(),
+        seafloor: SeafloorGeometry::of(&built.seafloor),
         extent: [x0 - pad, x1 + pad, y0 - pad, y1 + pad],
         d_safe: built.band.d_safe,
         thruster_names: built
