@@ -16,12 +16,12 @@
 //! | module | what |
 //! |---|---|
 //! | [`hydro`] | the Rapier plugin: Eq. (1) applied to a rigid body |
-//! | [`environment`] | current, waves, seafloor |
+//! | [`environment`] | current, waves |
 //! | [`thrusters`] | allocation, saturation, rate limit, thruster faults, fault-tolerant allocation |
 //! | [`faults`] | the world's `[[faults]]`, applied at their time (issue 16) |
 //! | [`physics`] | the Rapier world: vehicle, obstacles, contacts |
 //! | [`sensors`] | USBL, depth, compass, DVL, gyro, obstacle tracker; sensor faults |
-//! | [`scenario`] | world files: format, validation, located errors |
+//! | [`scenario`] | world files: format, validation, located errors (the `seaband-scenario` crate, re-exported) |
 //! | [`build`] | from a world file to the objects of a run |
 //! | [`motion`], [`net_pen`], [`obj`] | obstacle motions, the net pen, OBJ meshes |
 //! | [`gnc`] | the loop of Fig. 3 / Fig. 11 |
@@ -30,11 +30,13 @@
 //! | [`external`], [`sil`] | software in the loop |
 //!
 //! ```no_run
-//! use seaband_sim::{build::build, gnc::{run_world, RunOptions}, scenario::load_world};
+//! use seaband_sim::{build::build, gnc::{RunOptions, SimRun}, scenario::load_world};
 //!
 //! let world = load_world("worlds/field-virtual-obstacles.toml".as_ref())?;
 //! let built = build(&world)?;
-//! let out = run_world(&world, &built, &RunOptions::default(), None, None, None)?;
+//! let mut run = SimRun::new(&built, &RunOptions::default())?;
+//! while run.step()? {}
+//! let out = run.finish();
 //! assert!(out.metrics.passed, "{:#?}", out.metrics.expectations);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -54,11 +56,14 @@ pub mod physics;
 pub mod recording;
 pub mod report;
 pub mod rng;
-pub mod scenario;
 pub mod sensors;
 pub mod sil;
 pub mod telemetry;
 pub mod thrusters;
+
+/// The world-file format: the `seaband-scenario` crate, re-exported so
+/// `seaband_sim::scenario::...` paths keep working.
+pub use seaband_scenario as scenario;
 
 /// The world files (`*.toml`) of a directory, sorted by name.
 pub fn worlds_in(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
