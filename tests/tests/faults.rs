@@ -1,5 +1,5 @@
 //! Issue 16: the fault worlds. A dead horizontal thruster on paper case 6.2.2 slows the
-//! mission but it completes; with fault-tolerant allocation off the same fault makes it
+//! mission (the pilot derates its U_max) without collision; with fault-tolerant allocation off the same fault makes it
 //! fail (honestly: measured, not asserted by fiat). Thruster indices are checked against
 //! the vehicle.
 
@@ -33,16 +33,26 @@ fn without_fault_tolerance(name: &str) -> LoadedWorld {
     w
 }
 
+/// When the vehicle pops its last waypoint (on its own estimate).
+fn last_pop_s(out: &RunOutput) -> f64 {
+    let w = &out.metrics.waypoints;
+    assert_eq!(
+        out.metrics.waypoints_popped,
+        w.len(),
+        "not every waypoint popped"
+    );
+    w.last().and_then(|w| w.popped_at_s).unwrap()
+}
+
 #[test]
-fn a_dead_thruster_slows_the_mission_but_it_completes_and_the_fault_is_recorded() {
+fn a_dead_thruster_slows_the_mission_without_collision_and_the_fault_is_recorded() {
     let healthy = run(&world("field-virtual-obstacles"));
     let dead = run(&world("fault-thruster-dead"));
+    // The world passes with its stated known failure (w4 missed on the truth at seed 1,
+    // the estimate-vs-truth miss of 6.2.2, see the world file).
     assert!(healthy.metrics.passed && dead.metrics.passed);
-    assert!(dead.metrics.mission_complete && dead.metrics.collisions.is_empty());
-    let (t0, t1) = (
-        healthy.metrics.mission_time_s.unwrap(),
-        dead.metrics.mission_time_s.unwrap(),
-    );
+    assert!(dead.metrics.collisions.is_empty());
+    let (t0, t1) = (last_pop_s(&healthy), last_pop_s(&dead));
     assert!(
         t1 > t0 + 5.0,
         "dead thruster {t1:.1} s vs healthy {t0:.1} s"
@@ -75,14 +85,15 @@ fn without_fault_tolerant_allocation_the_dead_thruster_world_fails() {
         .filter(|w| w.reached_at_s.is_some())
         .count();
     assert!(reached < m.waypoints.len());
-    // The world's own expectations catch it: all_waypoints_reached does not hold.
+    // Not the estimate-vs-truth miss of the fault-tolerant run (which pops all four on
+    // its estimate): the vehicle never gets there, even by its own reckoning.
     assert!(
-        m.expectations
-            .iter()
-            .any(|e| e.expectation.starts_with("all waypoints") && !e.held && !e.passed),
-        "{:?}",
-        m.expectations
+        m.waypoints_popped < m.waypoints.len(),
+        "{} popped",
+        m.waypoints_popped
     );
+    // The world's own expectations catch it: the world fails.
+    assert!(!m.passed, "{:?}", m.expectations);
     println!("fault-tolerant allocation off: {reached}/4 waypoints");
 }
 

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use nalgebra::{Vector3, Vector4};
 use rapier3d_f64::prelude::{ColliderHandle, RigidBodyHandle};
-use seaband_autopilot::{Ekf, EkfState, Measurements, Vector12, wrap_angle};
+use seaband_autopilot::{Ekf, EkfState, Measurements, ThrusterHealth, Vector12, wrap_angle};
 use seaband_gnc::{NavState, Pilot, PilotStatus, Plan, Target};
 use seaband_planner::{
     Obstacle, ObstacleId, ObstacleSet, Seafloor, Vec3, pose_from_translation_yaw,
@@ -300,6 +300,17 @@ impl<'w, 'a> SimRun<'w, 'a> {
         ) {
             self.metrics.fault(t, f.kind, &f.text);
             self.log.emit(t, EventLevel::Warn, "fault", f.text);
+            // The pilot learns of dead thrusters, what a vehicle reports (the driver's
+            // `failed_motors`, ESC_INFO failure flags): its U_max follows the envelope of
+            // the working thrusters (seaband_gnc::faults::derated_u_max). A stuck or
+            // weakened thruster is not reported: the pilot flies on as before.
+            if self.thrusters.fault_tolerant() {
+                for (j, h) in self.thrusters.health().to_vec().into_iter().enumerate() {
+                    if h == ThrusterHealth::Dead {
+                        let _ = self.pilot.set_thruster_health(j, h);
+                    }
+                }
+            }
         }
         if k.is_multiple_of(self.gnc_every) {
             self.gnc_step(k, t, &truth);
