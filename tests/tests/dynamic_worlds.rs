@@ -8,7 +8,7 @@
 //! `paper_band_does_worse_in_the_dynamic_obstacle_world`.
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::RunOptions;
 use seaband_sim::metrics::RunMetrics;
 
 /// Runs `worlds/<name>.toml` with `[planner] obstacle_motion` set to `motion`.
@@ -23,7 +23,7 @@ fn run(name: &str, motion: &str) -> RunMetrics {
     );
     let world = seaband_sim::scenario::parse_world(&text, &path).unwrap_or_else(|e| panic!("{e}"));
     let built = build(&world).unwrap();
-    run_world(&world, &built, &RunOptions::default(), None, None, None)
+    seaband_sim::gnc::run(&built, &RunOptions::default())
         .unwrap()
         .metrics
 }

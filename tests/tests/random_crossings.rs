@@ -17,7 +17,7 @@
 //! (≤ U_max, the paper's bound of Sec. 3) and its start time in [0, 45) s.
 
 use seaband_sim::build::build;
-use seaband_sim::gnc::{RunOptions, run_world};
+use seaband_sim::gnc::{RunOptions, run};
 
 /// Scenarios per mode.
 const SCENARIOS: usize = 32;
@@ -95,9 +95,7 @@ fn fly(c: &Crossing, motion: &str) -> (f64, usize) {
         );
     let world = seaband_sim::scenario::parse_world(&text, &path).unwrap_or_else(|e| panic!("{e}"));
     let built = build(&world).unwrap();
-    let m = run_world(&world, &built, &RunOptions::default(), None, None, None)
-        .unwrap()
-        .metrics;
+    let m = run(&built, &RunOptions::default()).unwrap().metrics;
     let least = m.clearance("ball").expect("clearance to the ball").min_m;
     (least, m.collisions.len())
 }
