@@ -110,7 +110,6 @@
 
 use alloc::vec::Vec;
 
-use parry3d_f64::math::Pose;
 use parry3d_f64::shape::Segment;
 use thiserror::Error;
 
@@ -120,7 +119,7 @@ use crate::forces::{
     radius_from_clearance, seafloor_force, spring_force, surface_force,
 };
 use crate::numerics::{is_finite_vec, to_glam};
-use crate::obstacle::{NetSide, ObstacleId, ObstacleKind, ObstacleSet};
+use crate::obstacle::{Bounded, NetSide, ObstacleId, ObstacleKind, ObstacleSet};
 use crate::params::{
     BandParams, Deformation, Discretization, ObstacleMotion, ParamsError, Prediction, StepRule,
 };
@@ -856,14 +855,19 @@ impl Band {
         let r = Vec3::repeat(search);
         ctx.obstacles
             .for_each_in_box_with_sigma(&(p - r), &(p + r), |id, o, sigma| {
+                // Bounded by the range (issue 13 §4): the same query whenever it matters.
                 let q = if ctx.predict.is_some() {
-                    o.query_swept(&p, window.0, window.1, sigma)
+                    o.query_swept_within(&p, window.0, window.1, sigma, ctx.range)
                 } else {
-                    o.query(&p)
+                    o.query_within(&p, ctx.range)
                 };
-                let Some(q) = q else {
-                    flags.invalid_obstacle = true;
-                    return;
+                let q = match q {
+                    Bounded::Within(q) => q,
+                    Bounded::Beyond => return,
+                    Bounded::Invalid => {
+                        flags.invalid_obstacle = true;
+                        return;
+                    }
                 };
                 if q.distance > ctx.range {
                     return;
@@ -1408,9 +1412,10 @@ impl Band {
                     let c = crate::numerics::from_glam(o.pose.translation);
                     point_segment_distance(&c, &a, &b) - ball.radius
                 } else {
-                    match parry3d_f64::query::distance(&Pose::IDENTITY, &seg, &o.pose, &*o.shape) {
-                        Ok(sd) => sd.distance,
-                        Err(_) => return,
+                    // Only a distance below `best` changes it: a mesh's descent stops there.
+                    match o.segment_distance_below(&seg, best.min(f64::MAX)) {
+                        Some(Some(d)) => d,
+                        Some(None) | None => return,
                     }
                 };
                 if d.is_finite() {
@@ -1504,7 +1509,7 @@ impl Band {
     fn present_clearance(&self, ctx: &Ctx<'_>, p: &Vec3) -> f64 {
         let mut best = f64::INFINITY;
         ctx.obstacles.for_each_near(p, ctx.range, |_, o| {
-            if let Some(q) = o.query(p)
+            if let Bounded::Within(q) = o.query_within(p, ctx.range)
                 && q.distance <= ctx.range
             {
                 best = best.min(q.distance);

@@ -130,6 +130,30 @@ pub struct SurfaceQuery {
     pub net_side: Option<NetSide>,
 }
 
+/// A distance query bounded by a range (issue 13 §4): the exact [`SurfaceQuery`] when the
+/// surface may be within the range, or the proof that it is not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Bounded {
+    /// The query, exactly as [`Obstacle::query`] (or [`Obstacle::query_swept`]) gives it. Its
+    /// distance may still exceed the range by a rounding margin: callers compare as before.
+    Within(SurfaceQuery),
+    /// The surface is farther than the range: every point of it is.
+    Beyond,
+    /// The point or the obstacle is not finite (the unbounded query gives `None`).
+    Invalid,
+}
+
+impl From<Option<SurfaceQuery>> for Bounded {
+    fn from(q: Option<SurfaceQuery>) -> Self {
+        q.map_or(Bounded::Invalid, Bounded::Within)
+    }
+}
+
+/// Slack \[m\] added to a range before it bounds a mesh's BVH descent: the descent measures in
+/// the mesh's local frame, the caller in the world frame, and the two differ by rounding (far
+/// below a micrometre), so a surface the caller would keep is never cut off.
+const BOUND_SLACK_M: f64 = 1e-6;
+
 /// A pose from a translation \[m\] and a yaw angle \[rad\] about the world z axis (down).
 pub fn pose_from_translation_yaw(translation: Vec3, yaw: f64) -> Pose {
     Pose::from_parts(to_glam(&translation), Rotation::from_rotation_z(yaw))
@@ -352,9 +376,42 @@ impl Obstacle {
             // Fast path, exactly Eq. (12)/(13)/(19): d = ‖p_b − p_o‖ − r_o, n = (p_b − p_o)/‖·‖.
             ball_surface(point, &from_glam(self.pose.translation), ball.radius)
         } else {
-            self.general_query(point)
+            self.general_query(point, f64::MAX)?
         };
         (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
+    }
+
+    /// [`Obstacle::query`] when only a surface within `range` \[m\] matters (issue 13 §4): the
+    /// same query bit for bit whenever the distance is at most `range`, and
+    /// [`Bounded::Beyond`] (or the query itself) when it is larger. For triangle meshes and
+    /// nets the BVH descent is cut at `range`: triangles whose boxes are farther are never
+    /// looked at, which is most of a large net seen from a bubble ten metres away. A closed
+    /// (signed) solid mesh is queried in full when the point is inside its bounding box,
+    /// where it may be deep inside (negative distance) with the surface far away.
+    pub(crate) fn query_within(&self, point: &Vec3, range: f64) -> Bounded {
+        let Some(mesh) = self.shape.as_trimesh() else {
+            return self.query(point).into();
+        };
+        if !is_finite_vec(point) || !self.pose.is_finite() || range.is_nan() {
+            return Bounded::Invalid;
+        }
+        let limit = range + BOUND_SLACK_M;
+        let signed_solid =
+            self.kind == ObstacleKind::Solid && mesh.pseudo_normals_if_oriented().is_some();
+        if !(limit < f64::MAX)
+            || (signed_solid
+                && mesh
+                    .local_aabb()
+                    .contains_local_point(self.pose.inverse_transform_point(to_glam(point))))
+        {
+            return self.query(point).into();
+        }
+        match self.general_query(point, limit) {
+            Some(q) => Some(q)
+                .filter(|q| q.distance.is_finite() && is_finite_vec(&q.normal))
+                .into(),
+            None => Bounded::Beyond,
+        }
     }
 
     /// Distance, closest point and normal at `point` to the volume the obstacle sweeps while
@@ -410,6 +467,135 @@ impl Obstacle {
             ..q
         };
         (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
+    }
+
+    /// A lower bound \[m\] of [`Obstacle::query_swept`]'s distance at `point`: the distance to
+    /// the box of the shape swept at its velocity over `[t0, t1]` (clamped as there), minus
+    /// `sigma · t1`. `None` when something is not finite.
+    fn swept_box_distance(&self, point: &Vec3, t0: f64, t1: f64, sigma: f64) -> Option<f64> {
+        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite() && is_finite_vec(point)) {
+            return None;
+        }
+        let (t0, t1) = (t0.max(0.0), t1.max(0.0));
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        let aabb = self.aabb()?;
+        let (a, b) = (self.velocity * t0, self.velocity * t1);
+        let lo = from_glam(aabb.mins) + a.inf(&b);
+        let hi = from_glam(aabb.maxs) + a.sup(&b);
+        let gap = (lo - point).sup(&(point - hi)).sup(&Vec3::zeros());
+        let d = gap.norm() - sigma.max(0.0) * t1;
+        d.is_finite().then_some(d)
+    }
+
+    /// parry's exact distance \[m\] from `seg` (world frame) to the obstacle,
+    /// `parry3d_f64::query::distance(&Pose::IDENTITY, seg, &self.pose, &*self.shape)`, when only
+    /// a distance below `limit` \[m\] matters (issue 13 §4). For a triangle mesh the BVH
+    /// descent is cut at `limit`: `Some(Some(d))` with the same `d` bit for bit whenever it is
+    /// below `limit`, `Some(None)` when no triangle is closer than `limit`. Other shapes are
+    /// queried in full (`Some(Some(d))`, whatever `d`). `None` when parry does not support the
+    /// pair.
+    pub(crate) fn segment_distance_below(&self, seg: &Segment, limit: f64) -> Option<Option<f64>> {
+        use parry3d_f64::query::{DefaultQueryDispatcher, QueryDispatcher};
+        use parry3d_f64::shape::{Shape, TypedCompositeShape};
+        let Some(mesh) = self.shape.as_trimesh() else {
+            return parry3d_f64::query::distance(&Pose::IDENTITY, seg, &self.pose, &*self.shape)
+                .ok()
+                .map(|d| Some(d.distance));
+        };
+        // What `query::distance` does for a shape against a composite shape, step by step
+        // (`DefaultQueryDispatcher::distance` → `distance_shape_composite_shape` →
+        // `CompositeShapeRef::distance_to_shape`), with `limit` instead of `Real::MAX` as the
+        // best-first descent's initial bound. The descent visits boxes and triangles in the
+        // same order, keeps every candidate below `limit` that the unbounded one keeps, and so
+        // ends on the same triangle with the same distance.
+        let pos12 = Pose::IDENTITY.inv_mul(&self.pose);
+        let pose_in_mesh = pos12.inverse();
+        let seg_aabb = (seg as &dyn Shape).compute_aabb(&pose_in_mesh);
+        let shift = -seg_aabb.center();
+        let margin = seg_aabb.half_extents();
+        let best = mesh.bvh().find_best(
+            limit,
+            |node: &parry3d_f64::partitioning::BvhNode, _| {
+                Aabb {
+                    mins: node.mins() + shift - margin,
+                    maxs: node.maxs() + shift + margin,
+                }
+                .distance_to_origin()
+            },
+            |part, _| {
+                mesh.map_untyped_part_at(part, |part_pose, part_shape, _| {
+                    let pose = match part_pose {
+                        Some(p) => p.inv_mul(&pose_in_mesh),
+                        None => pose_in_mesh,
+                    };
+                    DefaultQueryDispatcher.distance(&pose, part_shape, seg)
+                })?
+                .ok()
+            },
+        );
+        Some(match best {
+            Some((_, d)) => Some(d.distance),
+            // parry's unbounded answer when no triangle gives a distance.
+            None if limit == f64::MAX => Some(f64::MAX),
+            None => None,
+        })
+    }
+
+    /// [`Obstacle::query_swept`] when only a surface within `range` \[m\] (after the growth by
+    /// `sigma · t1`) matters: bit for bit the same query whenever its distance is at most
+    /// `range`, else [`Bounded::Beyond`] or the query itself. Only a net's query is bounded
+    /// ([`Obstacle::query_within`] at the shifted point); every other shape is swept in full.
+    pub(crate) fn query_swept_within(
+        &self,
+        point: &Vec3,
+        t0: f64,
+        t1: f64,
+        sigma: f64,
+        range: f64,
+    ) -> Bounded {
+        if self.kind != ObstacleKind::Net || self.shape.as_trimesh().is_none() {
+            // A lower bound first: the distance to the box that holds the swept volume (the
+            // shape's box swept over the window, grown by `sigma · t1`). Beyond the range, no
+            // point of the volume is within it; balls are cheaper to query than to bound, and
+            // only convex shapes (where parry's segment distance is exact) are bounded.
+            if self.shape.as_ball().is_none()
+                && self.shape.is_convex()
+                && range < f64::MAX
+                && let Some(lb) = self.swept_box_distance(point, t0, t1, sigma)
+                && lb > range + BOUND_SLACK_M
+            {
+                return Bounded::Beyond;
+            }
+            return self.query_swept(point, t0, t1, sigma).into();
+        }
+        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite()) {
+            return Bounded::Invalid;
+        }
+        let sigma = sigma.max(0.0);
+        let (t0, t1) = (t0.max(0.0), t1.max(0.0));
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        if self.velocity == Vec3::zeros() && sigma == 0.0 {
+            return self.query_within(point, range);
+        }
+        if !is_finite_vec(point) || !self.pose.is_finite() || !is_finite_vec(&self.velocity) {
+            return Bounded::Invalid;
+        }
+        let grow = sigma * t1;
+        let v = self.velocity;
+        let shifted = point - v * (0.5 * (t0 + t1));
+        let mut q = match self.query_within(&shifted, range + grow) {
+            Bounded::Within(q) => q,
+            other => return other,
+        };
+        q.closest += v * (0.5 * (t0 + t1));
+        let q = SurfaceQuery {
+            distance: q.distance - grow,
+            closest: q.closest - q.normal * grow,
+            ..q
+        };
+        Some(q)
+            .filter(|q| q.distance.is_finite() && is_finite_vec(&q.normal))
+            .into()
     }
 
     /// Distance \[m\] from the segment `[a, b]` to the volume the obstacle sweeps over
@@ -562,12 +748,26 @@ impl Obstacle {
         })
     }
 
-    fn general_query(&self, point: &Vec3) -> SurfaceQuery {
+    /// The query to a shape other than a ball. For a triangle mesh the BVH descent stops at
+    /// `limit` \[m\] (local frame): `None` when no triangle is closer. `f64::MAX` is parry's
+    /// unbounded query, which never gives `None`.
+    fn general_query(&self, point: &Vec3, limit: f64) -> Option<SurfaceQuery> {
         let p = to_glam(point);
         let mesh = self.shape.as_trimesh();
         let (proj_point, is_inside, tri_normal) = if let Some(mesh) = mesh {
             let local = self.pose.inverse_transform_point(p);
-            let (proj, (tri, _)) = mesh.project_local_point_and_get_location(local, false);
+            let found =
+                mesh.project_local_point_and_get_location_with_max_dist(local, false, limit);
+            // What parry's unbounded `project_local_point_and_get_location` answers when nothing
+            // is found (only for a non-finite point or mesh).
+            let (proj, (tri, _)) = match found {
+                Some(f) => f,
+                None if limit == f64::MAX => (
+                    parry3d_f64::query::PointProjection::new(false, local),
+                    (0, parry3d_f64::shape::TrianglePointLocation::OnVertex(0)),
+                ),
+                None => return None,
+            };
             let n = mesh
                 .triangle_normal(tri)
                 .map(|n| self.pose.transform_vector(n));
@@ -601,13 +801,13 @@ impl Obstacle {
                 } else {
                     (dist, dir)
                 };
-                SurfaceQuery {
+                Some(SurfaceQuery {
                     distance,
                     normal,
                     closest,
                     degenerate: false,
                     net_side,
-                }
+                })
             }
             None => {
                 // On the surface: the triangle normal if any, else away from the box centre,
@@ -623,13 +823,13 @@ impl Obstacle {
                             .map(|(n, _)| n)
                     })
                     .unwrap_or(-Vec3::z());
-                SurfaceQuery {
+                Some(SurfaceQuery {
                     distance: 0.0,
                     normal: fallback,
                     closest,
                     degenerate: true,
                     net_side,
-                }
+                })
             }
         }
     }
@@ -1127,6 +1327,146 @@ mod tests {
             core::f64::consts::FRAC_PI_2,
         );
         assert!((o.distance(&Vec3::new(0.0, 5.0, 10.0)) - 3.0).abs() < 1e-9);
+    }
+
+    /// A wavy open cylinder (a net pen's wall): `seg` around, `rings` down.
+    fn wavy_cylinder(seg: u32, rings: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        for k in 0..=rings {
+            for j in 0..seg {
+                let a = core::f64::consts::TAU * f64::from(j) / f64::from(seg);
+                let r = 12.0 + 0.7 * libm::sin(3.0 * a + f64::from(k));
+                v.push(Vec3::new(
+                    r * libm::cos(a),
+                    r * libm::sin(a),
+                    1.5 * f64::from(k),
+                ));
+            }
+        }
+        let mut t = Vec::new();
+        for k in 0..rings {
+            for j in 0..seg {
+                let (a, b) = (k * seg + j, k * seg + (j + 1) % seg);
+                let (c, d) = (a + seg, b + seg);
+                t.push([a, b, c]);
+                t.push([b, d, c]);
+            }
+        }
+        (v, t)
+    }
+
+    /// Points on a deterministic pseudo-random walk through the box `[-20, 20]² × [-5, 20]`.
+    fn probe_points(n: usize) -> Vec<Vec3> {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                Vec3::new(
+                    40.0 * next() - 20.0,
+                    40.0 * next() - 20.0,
+                    25.0 * next() - 5.0,
+                )
+            })
+            .collect()
+    }
+
+    /// Issue 13 §4: the bounded queries are the unbounded ones, bit for bit, wherever the
+    /// distance is within the range, and say `Beyond` only where it is not.
+    #[test]
+    fn bounded_queries_equal_the_full_ones_within_the_range() {
+        let (v, t) = wavy_cylinder(40, 10);
+        let net = Obstacle::net(v.clone(), t.clone()).unwrap();
+        let wall = Obstacle::trimesh(v, t).unwrap();
+        let moving_net = net.clone().with_velocity(Vec3::new(0.2, -0.1, 0.05));
+        let (mut within, mut beyond) = (0, 0);
+        for p in probe_points(400) {
+            for range in [0.5, 3.0, 10.8] {
+                for o in [&net, &wall] {
+                    let full = o.query(&p).unwrap();
+                    match o.query_within(&p, range) {
+                        Bounded::Within(q) => {
+                            within += 1;
+                            assert_eq!(q, full);
+                        }
+                        Bounded::Beyond => {
+                            beyond += 1;
+                            assert!(full.distance > range, "{p:?} {range}: {full:?}");
+                        }
+                        Bounded::Invalid => panic!("invalid at {p:?}"),
+                    }
+                }
+                let full = moving_net.query_swept(&p, 2.0, 6.0, 0.05).unwrap();
+                match moving_net.query_swept_within(&p, 2.0, 6.0, 0.05, range) {
+                    Bounded::Within(q) => assert_eq!(q, full),
+                    Bounded::Beyond => assert!(full.distance > range),
+                    Bounded::Invalid => panic!("invalid at {p:?}"),
+                }
+                // Segments: below the limit the same distance, else nothing below it.
+                let q = p + Vec3::new(3.0, -2.0, 1.0);
+                let seg = Segment::new(to_glam(&p), to_glam(&q));
+                let full =
+                    parry3d_f64::query::distance(&Pose::IDENTITY, &seg, &net.pose, &*net.shape)
+                        .unwrap()
+                        .distance;
+                match net.segment_distance_below(&seg, range) {
+                    Some(Some(d)) => assert_eq!(d.to_bits(), full.to_bits()),
+                    Some(None) => assert!(full >= range),
+                    None => panic!("unsupported"),
+                }
+            }
+        }
+        assert!(
+            within > 100 && beyond > 100,
+            "{within} within, {beyond} beyond"
+        );
+    }
+
+    /// A closed mesh is signed: a point deep inside, farther than the range from every
+    /// triangle, still gets its (negative) distance from the bounded query.
+    #[test]
+    fn bounded_query_of_a_closed_mesh_sees_deep_inside() {
+        let c = Obstacle::cuboid(Vec3::zeros(), Vec3::new(20.0, 20.0, 20.0), 0.0);
+        let (v, idx) = c.shape.as_cuboid().unwrap().to_trimesh();
+        let v: Vec<Vec3> = v.iter().map(|p| from_glam(*p)).collect();
+        let o = Obstacle::trimesh(v, idx).unwrap();
+        let p = Vec3::new(1.0, 2.0, 3.0);
+        match o.query_within(&p, 5.0) {
+            Bounded::Within(q) => assert!((q.distance + 17.0).abs() < 1e-9, "{q:?}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// The swept box bound of a moving cuboid never says `Beyond` for a surface within range.
+    #[test]
+    fn swept_box_bound_is_conservative() {
+        let o = Obstacle::cuboid(Vec3::new(1.0, -2.0, 6.0), Vec3::new(1.0, 1.5, 0.8), 0.4)
+            .with_velocity(Vec3::new(0.3, 0.4, -0.1));
+        let (mut beyond, mut within) = (0, 0);
+        for p in probe_points(2000) {
+            for (t0, t1, sigma) in [(0.0, 0.0, 0.0), (1.0, 4.0, 0.0), (3.0, 12.0, 0.05)] {
+                let full = o.query_swept(&p, t0, t1, sigma).unwrap();
+                match o.query_swept_within(&p, t0, t1, sigma, 6.0) {
+                    Bounded::Within(q) => {
+                        within += 1;
+                        assert_eq!(q, full);
+                    }
+                    Bounded::Beyond => {
+                        beyond += 1;
+                        assert!(full.distance > 6.0, "{p:?}: {full:?}");
+                    }
+                    Bounded::Invalid => panic!(),
+                }
+            }
+        }
+        assert!(
+            within > 100 && beyond > 100,
+            "{within} within, {beyond} beyond"
+        );
     }
 
     #[test]

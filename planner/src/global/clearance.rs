@@ -23,7 +23,7 @@ use parry3d_f64::shape::Segment;
 
 use crate::Vec3;
 use crate::numerics::{from_glam, to_glam};
-use crate::obstacle::{Obstacle, ObstacleId, ObstacleSet};
+use crate::obstacle::{Bounded, Obstacle, ObstacleId, ObstacleSet};
 use crate::seafloor::Seafloor;
 
 /// Exact clearance of `p` to the nearest obstacle \[m\] (negative inside a solid), or `cap`
@@ -32,7 +32,7 @@ use crate::seafloor::Seafloor;
 pub fn obstacle_clearance(obstacles: &ObstacleSet, p: &Vec3, cap: f64) -> f64 {
     let mut best = cap;
     obstacles.for_each_near(p, cap.max(0.0), |_, o| {
-        let d = obstacle_distance(o, p);
+        let d = obstacle_distance_below(o, p, best);
         if d < best {
             best = d;
         }
@@ -49,6 +49,21 @@ pub fn obstacle_distance(o: &Obstacle, p: &Vec3) -> f64 {
         return if d.is_finite() { d } else { 0.0 };
     }
     o.query(p).map_or(0.0, |q| q.distance)
+}
+
+/// [`obstacle_distance`] when only a distance below `limit` \[m\] matters (a mesh's BVH
+/// descent stops there, [`Obstacle::query_within`]): the same value whenever it is below
+/// `limit`, else a value not below it (`f64::INFINITY`).
+#[inline]
+fn obstacle_distance_below(o: &Obstacle, p: &Vec3, limit: f64) -> f64 {
+    if o.shape.as_ball().is_some() || !(limit < f64::MAX) {
+        return obstacle_distance(o, p);
+    }
+    match o.query_within(p, limit) {
+        Bounded::Within(q) => q.distance,
+        Bounded::Beyond => f64::INFINITY,
+        Bounded::Invalid => 0.0,
+    }
 }
 
 /// The obstacles around a point, gathered once (one BVH query) for many exact point
@@ -94,7 +109,9 @@ impl LocalObstacles {
             }
         }
         for id in &self.others {
-            let d = obstacles.get(*id).map_or(0.0, |o| obstacle_distance(o, p));
+            let d = obstacles
+                .get(*id)
+                .map_or(0.0, |o| obstacle_distance_below(o, p, best));
             if d < best {
                 best = d;
             }
@@ -169,10 +186,13 @@ impl RegionObstacles {
         self.active
     }
 
-    fn distance(&self, obstacles: &ObstacleSet, e: &RegionEntry, p: &Vec3) -> f64 {
+    /// The distance from `p` to `e` when it is below `limit` \[m\] (else a value not below).
+    fn distance(&self, obstacles: &ObstacleSet, e: &RegionEntry, p: &Vec3, limit: f64) -> f64 {
         match e.ball {
             Some((c, r)) => (p - c).norm() - r,
-            None => obstacles.get(e.id).map_or(0.0, |o| obstacle_distance(o, p)),
+            None => obstacles
+                .get(e.id)
+                .map_or(0.0, |o| obstacle_distance_below(o, p, limit)),
         }
     }
 
@@ -181,7 +201,7 @@ impl RegionObstacles {
         let mut best = cap;
         for e in &self.entries {
             if box_distance(p, &e.lo, &e.hi) < best {
-                best = best.min(self.distance(obstacles, e, p));
+                best = best.min(self.distance(obstacles, e, p, best));
             }
         }
         if best.is_nan() { 0.0 } else { best }
@@ -221,10 +241,7 @@ impl RegionObstacles {
             let clear = match e.ball {
                 Some((c, r)) => point_segment_distance(&c, a, b) - r >= t,
                 None => match obstacles.get(e.id) {
-                    Some(o) => match segment_obstacle_distance(o, a, b) {
-                        Some(d) => d >= t,
-                        None => traced_clear(o, a, b, t),
-                    },
+                    Some(o) => segment_obstacle_clear(o, a, b, t),
                     None => true,
                 },
             };
@@ -292,12 +309,29 @@ pub fn segment_obstacles_clear(obstacles: &ObstacleSet, a: &Vec3, b: &Vec3, t: f
         if !clear {
             return;
         }
-        clear = match segment_obstacle_distance(o, a, b) {
-            Some(d) => d >= t,
-            None => traced_clear(o, a, b, t),
-        };
+        clear = segment_obstacle_clear(o, a, b, t);
     });
     clear
+}
+
+/// `true` when the segment `[a, b]` is at least `t` \[m\] from `o`: parry's exact segment
+/// distance `d ≥ t` (for a mesh, a BVH descent cut at `t`, which decides `d < t` exactly,
+/// [`Obstacle::segment_distance_below`]), or sphere tracing for pairs parry does not support.
+fn segment_obstacle_clear(o: &Obstacle, a: &Vec3, b: &Vec3, t: f64) -> bool {
+    if o.shape.as_trimesh().is_some() && t.is_finite() {
+        let seg = Segment::new(to_glam(a), to_glam(b));
+        match o.segment_distance_below(&seg, t) {
+            // Below `t` (finite, as `segment_obstacle_distance` requires) or not.
+            Some(Some(d)) if d.is_finite() => return d >= t,
+            Some(Some(_)) => {}
+            Some(None) => return true,
+            None => {}
+        }
+    }
+    match segment_obstacle_distance(o, a, b) {
+        Some(d) => d >= t,
+        None => traced_clear(o, a, b, t),
+    }
 }
 
 /// `true` when the obstacle clearance bounds `c_a`, `c_b` \[m\] at the ends of a segment of
