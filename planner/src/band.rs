@@ -1469,7 +1469,11 @@ impl Band {
             };
             ctx.obstacles
                 .for_each_in_box_with_sigma(&lo, &hi, |_, o, sigma| {
-                    if let Some(d) = o.segment_swept_distance(&a, &b, t0, t1, sigma) {
+                    // Only a distance below `best` (below `first` for the first segment)
+                    // changes anything: a mesh's descent stops there (issue 13 §4).
+                    let limit = if i == 0 { first.max(best) } else { best };
+                    let limit = if limit < f64::MAX { limit } else { f64::MAX };
+                    if let Some(d) = o.segment_swept_distance_below(&a, &b, t0, t1, sigma, limit) {
                         best = best.min(d);
                         if i == 0 {
                             first = first.min(d);

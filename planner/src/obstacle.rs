@@ -495,8 +495,18 @@ impl Obstacle {
     /// queried in full (`Some(Some(d))`, whatever `d`). `None` when parry does not support the
     /// pair.
     pub(crate) fn segment_distance_below(&self, seg: &Segment, limit: f64) -> Option<Option<f64>> {
+        self.shape_distance_below(seg, limit)
+    }
+
+    /// [`Obstacle::segment_distance_below`] for any shape `seg` given in world coordinates
+    /// (identity pose): a segment or a triangle.
+    fn shape_distance_below(
+        &self,
+        seg: &dyn parry3d_f64::shape::Shape,
+        limit: f64,
+    ) -> Option<Option<f64>> {
         use parry3d_f64::query::{DefaultQueryDispatcher, QueryDispatcher};
-        use parry3d_f64::shape::{Shape, TypedCompositeShape};
+        use parry3d_f64::shape::TypedCompositeShape;
         let Some(mesh) = self.shape.as_trimesh() else {
             return parry3d_f64::query::distance(&Pose::IDENTITY, seg, &self.pose, &*self.shape)
                 .ok()
@@ -510,7 +520,7 @@ impl Obstacle {
         // ends on the same triangle with the same distance.
         let pos12 = Pose::IDENTITY.inv_mul(&self.pose);
         let pose_in_mesh = pos12.inverse();
-        let seg_aabb = (seg as &dyn Shape).compute_aabb(&pose_in_mesh);
+        let seg_aabb = seg.compute_aabb(&pose_in_mesh);
         let shift = -seg_aabb.center();
         let margin = seg_aabb.half_extents();
         let best = mesh.bvh().find_best(
@@ -614,6 +624,22 @@ impl Obstacle {
         t1: f64,
         sigma: f64,
     ) -> Option<f64> {
+        self.segment_swept_distance_below(a, b, t0, t1, sigma, f64::MAX)
+    }
+
+    /// [`Obstacle::segment_swept_distance`] when only a distance below `limit` \[m\] matters
+    /// (issue 13 §4): the same value bit for bit whenever it is below `limit`; otherwise that
+    /// value or `None`. A mesh's BVH descents stop at `limit` (plus the growth `sigma · t1`
+    /// and a rounding margin); `f64::MAX` is the unbounded query.
+    pub(crate) fn segment_swept_distance_below(
+        &self,
+        a: &Vec3,
+        b: &Vec3,
+        t0: f64,
+        t1: f64,
+        sigma: f64,
+        limit: f64,
+    ) -> Option<f64> {
         use parry3d_f64::query::distance;
         use parry3d_f64::shape::Triangle;
         let finite = t0.is_finite()
@@ -636,7 +662,20 @@ impl Obstacle {
         } else {
             (t0, t1)
         };
+        // The bound on the raw distances (before the growth is taken off), with a rounding
+        // margin so that nothing the caller keeps is cut off.
+        let raw_limit = if limit < f64::MAX && self.shape.as_trimesh().is_some() {
+            limit + sigma.max(0.0) * t1.max(t0).max(0.0) + BOUND_SLACK_M * (1.0 + limit.abs())
+        } else {
+            f64::MAX
+        };
         let shape_dist = |g: &dyn parry3d_f64::shape::Shape| {
+            if raw_limit < f64::MAX {
+                // Beyond the bound: a distance that no caller keeps.
+                return self
+                    .shape_distance_below(g, raw_limit)
+                    .map(|d| d.unwrap_or(f64::INFINITY));
+            }
             distance(&Pose::IDENTITY, g, &self.pose, &*self.shape)
                 .ok()
                 .map(|d| d.distance)
@@ -1417,6 +1456,13 @@ mod tests {
                     Some(Some(d)) => assert_eq!(d.to_bits(), full.to_bits()),
                     Some(None) => assert!(full >= range),
                     None => panic!("unsupported"),
+                }
+                for o in [&net, &moving_net] {
+                    let full = o.segment_swept_distance(&p, &q, 1.0, 5.0, 0.02).unwrap();
+                    match o.segment_swept_distance_below(&p, &q, 1.0, 5.0, 0.02, range) {
+                        Some(d) if d < range => assert_eq!(d.to_bits(), full.to_bits()),
+                        _ => assert!(full >= range, "{full} < {range}"),
+                    }
                 }
             }
         }
