@@ -1446,9 +1446,28 @@ impl Band {
         let mut first = clearance.first().copied().unwrap_or(f64::INFINITY);
         let mut best = clearance.iter().copied().fold(f64::INFINITY, f64::min);
         best = best.min(self.seafloor_clearance(ctx));
+        // A segment that provably cannot lower `best` is skipped (issue 13 §4): with its
+        // window the union of its bubbles' windows, a point x of it is, from every obstacle's
+        // swept volume, at least min(c_i − ‖x − p_i‖ − σ (t1_{i+1} − t1_i), c_{i+1} −
+        // ‖x − p_{i+1}‖) away (1-Lipschitz distances; bubble i's clearance was grown over a
+        // shorter window), so at least that minimum minus the segment's length. Bubble
+        // clearances see nets at their window's middle, so only while every net stands still.
+        let nets_still = ctx
+            .obstacles
+            .iter()
+            .all(|(_, o)| o.kind != ObstacleKind::Net || o.velocity == Vec3::zeros());
         for i in 0..self.bubbles.len().saturating_sub(1) {
             let (a, b) = (self.bubbles[i].center, self.bubbles[i + 1].center);
             let (t0, t1) = (self.window(i, pred).0, self.window(i + 1, pred).1);
+            if i > 0 && nets_still {
+                let grown = ctx.reach * (t1 - self.window(i, pred).1).max(0.0);
+                let lb =
+                    (clearance[i] - grown).min(clearance[i + 1]).min(ctx.range) - (b - a).norm();
+                // A micrometre of margin for the rounding of the exact queries.
+                if lb - 1e-6 >= best {
+                    continue;
+                }
+            }
             let margin = best.min(ctx.range).max(0.0) + ctx.reach * t1;
             let lo = a.inf(&b) - Vec3::repeat(margin);
             let hi = a.sup(&b) + Vec3::repeat(margin);
