@@ -16,9 +16,18 @@
 //! the true distance, which every exact method has to look at and a warm start cannot reduce
 //! on a curved net. See BENCHMARKS.md.
 //!
-//! **Status: not wired into the band yet** (`Band::update` belongs to the issue-10/12 work in
-//! progress): wiring means one `SkipBound` per band, fed from each bubble's clearance, with
-//! `moved` from the obstacles' velocities (or 0 for a static set).
+//! **What is wired instead** (issue 13 §4): queries *bounded by what matters*. A bubble needs
+//! a mesh's or net's surface only within the influence range, the band's polyline clearance
+//! a segment distance only below its running minimum, the global search a segment distance
+//! only below its threshold; parry's best-first descent is started with that bound instead of
+//! `∞` (`Obstacle::query_within`, `Obstacle::segment_distance_below`), which visits the same
+//! boxes in the same order, keeps the same candidates below the bound and so returns the same
+//! answer bit for bit whenever it matters. Unlike a warm start this does shrink the work: the
+//! triangles between the true distance and infinity are never looked at.
+//!
+//! **`SkipBound` is still not wired into the band**: wiring means one `SkipBound` per band,
+//! fed from each bubble's clearance, with `moved` from the obstacles' velocities (or 0 for a
+//! static set).
 
 use alloc::vec::Vec;
 

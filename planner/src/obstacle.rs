@@ -398,7 +398,8 @@ impl Obstacle {
         let limit = range + BOUND_SLACK_M;
         let signed_solid =
             self.kind == ObstacleKind::Solid && mesh.pseudo_normals_if_oriented().is_some();
-        if !(limit < f64::MAX)
+        if limit >= f64::MAX
+            || limit.is_nan()
             || (signed_solid
                 && mesh
                     .local_aabb()

@@ -56,7 +56,7 @@ pub fn obstacle_distance(o: &Obstacle, p: &Vec3) -> f64 {
 /// `limit`, else a value not below it (`f64::INFINITY`).
 #[inline]
 fn obstacle_distance_below(o: &Obstacle, p: &Vec3, limit: f64) -> f64 {
-    if o.shape.as_ball().is_some() || !(limit < f64::MAX) {
+    if o.shape.as_ball().is_some() || limit >= f64::MAX || limit.is_nan() {
         return obstacle_distance(o, p);
     }
     match o.query_within(p, limit) {
