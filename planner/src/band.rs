@@ -110,7 +110,6 @@
 
 use alloc::vec::Vec;
 
-use parry3d_f64::math::Pose;
 use parry3d_f64::shape::Segment;
 use thiserror::Error;
 
@@ -120,7 +119,7 @@ use crate::forces::{
     radius_from_clearance, seafloor_force, spring_force, surface_force,
 };
 use crate::numerics::{is_finite_vec, to_glam};
-use crate::obstacle::{NetSide, ObstacleId, ObstacleKind, ObstacleSet};
+use crate::obstacle::{Bounded, NetSide, ObstacleId, ObstacleKind, ObstacleSet};
 use crate::params::{
     BandParams, Deformation, Discretization, ObstacleMotion, ParamsError, Prediction, StepRule,
 };
@@ -856,14 +855,19 @@ impl Band {
         let r = Vec3::repeat(search);
         ctx.obstacles
             .for_each_in_box_with_sigma(&(p - r), &(p + r), |id, o, sigma| {
+                // Bounded by the range (issue 13 §4): the same query whenever it matters.
                 let q = if ctx.predict.is_some() {
-                    o.query_swept(&p, window.0, window.1, sigma)
+                    o.query_swept_within(&p, window.0, window.1, sigma, ctx.range)
                 } else {
-                    o.query(&p)
+                    o.query_within(&p, ctx.range)
                 };
-                let Some(q) = q else {
-                    flags.invalid_obstacle = true;
-                    return;
+                let q = match q {
+                    Bounded::Within(q) => q,
+                    Bounded::Beyond => return,
+                    Bounded::Invalid => {
+                        flags.invalid_obstacle = true;
+                        return;
+                    }
                 };
                 if q.distance > ctx.range {
                     return;
@@ -1408,9 +1412,10 @@ impl Band {
                     let c = crate::numerics::from_glam(o.pose.translation);
                     point_segment_distance(&c, &a, &b) - ball.radius
                 } else {
-                    match parry3d_f64::query::distance(&Pose::IDENTITY, &seg, &o.pose, &*o.shape) {
-                        Ok(sd) => sd.distance,
-                        Err(_) => return,
+                    // Only a distance below `best` changes it: a mesh's descent stops there.
+                    match o.segment_distance_below(&seg, best.min(f64::MAX)) {
+                        Some(Some(d)) => d,
+                        Some(None) | None => return,
                     }
                 };
                 if d.is_finite() {
@@ -1441,9 +1446,28 @@ impl Band {
         let mut first = clearance.first().copied().unwrap_or(f64::INFINITY);
         let mut best = clearance.iter().copied().fold(f64::INFINITY, f64::min);
         best = best.min(self.seafloor_clearance(ctx));
+        // A segment that provably cannot lower `best` is skipped (issue 13 §4): with its
+        // window the union of its bubbles' windows, a point x of it is, from every obstacle's
+        // swept volume, at least min(c_i − ‖x − p_i‖ − σ (t1_{i+1} − t1_i), c_{i+1} −
+        // ‖x − p_{i+1}‖) away (1-Lipschitz distances; bubble i's clearance was grown over a
+        // shorter window), so at least that minimum minus the segment's length. Bubble
+        // clearances see nets at their window's middle, so only while every net stands still.
+        let nets_still = ctx
+            .obstacles
+            .iter()
+            .all(|(_, o)| o.kind != ObstacleKind::Net || o.velocity == Vec3::zeros());
         for i in 0..self.bubbles.len().saturating_sub(1) {
             let (a, b) = (self.bubbles[i].center, self.bubbles[i + 1].center);
             let (t0, t1) = (self.window(i, pred).0, self.window(i + 1, pred).1);
+            if i > 0 && nets_still {
+                let grown = ctx.reach * (t1 - self.window(i, pred).1).max(0.0);
+                let lb =
+                    (clearance[i] - grown).min(clearance[i + 1]).min(ctx.range) - (b - a).norm();
+                // A micrometre of margin for the rounding of the exact queries.
+                if lb - 1e-6 >= best {
+                    continue;
+                }
+            }
             let margin = best.min(ctx.range).max(0.0) + ctx.reach * t1;
             let lo = a.inf(&b) - Vec3::repeat(margin);
             let hi = a.sup(&b) + Vec3::repeat(margin);
@@ -1464,7 +1488,11 @@ impl Band {
             };
             ctx.obstacles
                 .for_each_in_box_with_sigma(&lo, &hi, |_, o, sigma| {
-                    if let Some(d) = o.segment_swept_distance(&a, &b, t0, t1, sigma) {
+                    // Only a distance below `best` (below `first` for the first segment)
+                    // changes anything: a mesh's descent stops there (issue 13 §4).
+                    let limit = if i == 0 { first.max(best) } else { best };
+                    let limit = if limit < f64::MAX { limit } else { f64::MAX };
+                    if let Some(d) = o.segment_swept_distance_below(&a, &b, t0, t1, sigma, limit) {
                         best = best.min(d);
                         if i == 0 {
                             first = first.min(d);
@@ -1504,7 +1532,7 @@ impl Band {
     fn present_clearance(&self, ctx: &Ctx<'_>, p: &Vec3) -> f64 {
         let mut best = f64::INFINITY;
         ctx.obstacles.for_each_near(p, ctx.range, |_, o| {
-            if let Some(q) = o.query(p)
+            if let Bounded::Within(q) = o.query_within(p, ctx.range)
                 && q.distance <= ctx.range
             {
                 best = best.min(q.distance);
