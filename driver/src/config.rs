@@ -684,43 +684,29 @@ impl DriverConfig {
             "mission.no_progress_timeout_s",
             self.mission.no_progress_timeout_s,
         )?;
-        let p = &self.planner;
-        for (name, v) in [
-            ("planner.k_int", p.k_int),
-            ("planner.k_ext", p.k_ext),
-            ("planner.k_surface", p.k_surface),
-            ("planner.k_seafloor", p.k_seafloor),
-            ("planner.d_safe", p.d_safe),
-            ("planner.d_ol", p.d_ol),
-        ] {
-            if let Some(v) = v {
-                non_negative(name, v)?;
+        // The planner's and the guidance's own validators are the only ones (issue 11): the
+        // overrides go onto the preset and `GuidanceParams::validate` /
+        // `BandParams::validate` judge them, as the navigator will.
+        let params_field = |section: &str, e: &seaband_planner::ParamsError| {
+            use seaband_planner::ParamsError as E;
+            match e {
+                E::NotFinite { field, .. }
+                | E::Negative { field, .. }
+                | E::NotPositive { field, .. } => {
+                    format!("{section}.{field}")
+                }
+                // Each of these messages starts with the field it is about.
+                E::Inconsistent(msg) => match msg.split_whitespace().next() {
+                    Some(field) => format!("{section}.{field}"),
+                    None => section.to_owned(),
+                },
             }
+        };
+        if let Err(e) = crate::band_nav::guidance_params(self) {
+            return Err(bad(&params_field("guidance", &e), e.to_string()));
         }
-        for (name, v) in [("planner.r_min", p.r_min), ("planner.r_max", p.r_max)] {
-            if let Some(v) = v {
-                positive(name, v)?;
-            }
-        }
-        if let (Some(a), Some(b)) = (p.r_min, p.r_max)
-            && a > b
-        {
-            return Err(bad("planner.r_min", format!("r_min = {a} > r_max = {b}")));
-        }
-        let g = &self.guidance;
-        for (name, v) in [
-            ("guidance.u_min", g.u_min),
-            ("guidance.u_max", g.u_max),
-            ("guidance.t_c", g.t_c),
-        ] {
-            if let Some(v) = v {
-                positive(name, v)?;
-            }
-        }
-        if let (Some(a), Some(b)) = (g.u_min, g.u_max)
-            && a > b
-        {
-            return Err(bad("guidance.u_min", format!("U_min = {a} > U_max = {b}")));
+        if let Err(e) = crate::band_nav::band_params(self) {
+            return Err(bad(&params_field("planner", &e), e.to_string()));
         }
         if let Err(e) = parse_link_address(&self.link.address) {
             return Err(bad("link.address", e.to_string()));
@@ -923,7 +909,20 @@ mod tests {
             (
                 "[link]",
                 "[planner]\nr_min = 3.0\nr_max = 1.0\n[link]",
-                "planner.r_min",
+                "planner.r_max",
+            ),
+            // The planner's own validator: k_int = 0 and r_min == r_max are refused here
+            // as in the planner (the driver's copy accepted both).
+            ("[link]", "[planner]\nk_int = 0.0\n[link]", "planner.k_int"),
+            (
+                "[link]",
+                "[planner]\nr_min = 2.0\nr_max = 2.0\n[link]",
+                "planner.r_max",
+            ),
+            (
+                "[link]",
+                "[guidance]\nu_max = 0.0\n[link]",
+                "guidance.u_max",
             ),
             (
                 "[link]",
