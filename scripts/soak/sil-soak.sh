@@ -84,7 +84,12 @@ while kill -0 "$sim" 2>/dev/null; do
   done
   sleep "$interval"
 done
-set +e; wait "$sim"; sim_rc=$?; wait "$drv"; drv_rc=$?; set -e
+set +e; wait "$sim"; sim_rc=$?
+# The simulator has ended (the world's duration): a driver still flying its mission then
+# only sees the link go, and would wait for its own --max-time-s; give it 10 s to finish.
+for _ in $(seq 20); do kill -0 "$drv" 2>/dev/null || break; sleep 0.5; done
+kill "$drv" 2>/dev/null && echo "sil-soak: the driver was still running when the simulator ended: stopped"
+wait "$drv"; drv_rc=$?; set -e
 wall=$(( $(date +%s) - start ))
 echo "sil-soak: $(basename "$world"), $laps laps, ${duration} s simulated at most, ${wall} s wall; simulator exit $sim_rc, driver exit $drv_rc"
 status=0
