@@ -1,8 +1,9 @@
 //! An optional live Rerun stream of the driver's band (feature `rerun`, off by
 //! default; `[log] rerun = "save=FILE" | "connect" | "connect=URL"`).
 //!
-//! It uses the simulator's entity layout (`sim/src/recording/paths.rs`), so a
-//! field run and a simulated one look the same in the viewer:
+//! It logs to the simulator's entity layout, the one in `seaband_gnc::layout` (the
+//! simulator's `recording::paths` re-exports it), so a field run and a simulated one
+//! look the same in the viewer:
 //! `world` (view coordinates FRD, i.e. NED), `world/vehicle` (transform per
 //! cycle + box), `world/band/bubbles` (spheres of the bubble radii, Eq. 19),
 //! `world/band/path` (the polyline through the bubble centres),
@@ -12,13 +13,24 @@
 //! `sim_time`).
 
 use nalgebra::{UnitQuaternion, Vector3};
-use rerun::{RecordingStream, RecordingStreamBuilder};
+use rerun::{EntityPath, EntityPathPart, RecordingStream, RecordingStreamBuilder};
+use seaband_gnc::layout;
 
 use crate::feeds::{ObstacleTable, ShapeMsg};
 use crate::navigator::NavOutput;
 
 /// The timeline: the vehicle's clock (s).
-pub const TIMELINE: &str = "vehicle_time";
+pub const TIMELINE: &str = layout::VEHICLE_TIMELINE;
+
+/// `world/obstacles/<id>`, the id one path part whatever it contains (as the simulator's).
+fn obstacle_path(id: &str) -> EntityPath {
+    EntityPath::new(
+        layout::obstacle(id)
+            .into_iter()
+            .map(EntityPathPart::new)
+            .collect(),
+    )
+}
 
 /// Errors opening the stream.
 #[derive(Debug, thiserror::Error)]
@@ -69,9 +81,11 @@ impl LiveBand {
             previous: None,
         };
         live.set_mission(waypoints);
-        let _ = live.rec.log_static("world", &rerun::ViewCoordinates::FRD());
+        let _ = live
+            .rec
+            .log_static(layout::WORLD, &rerun::ViewCoordinates::FRD());
         let _ = live.rec.log_static(
-            "world/vehicle",
+            layout::VEHICLE,
             &rerun::Boxes3D::from_half_sizes([[0.45f32, 0.33, 0.25]]),
         );
         Ok(live)
@@ -81,7 +95,7 @@ impl LiveBand {
     pub fn set_mission(&self, waypoints: &[Vector3<f64>]) {
         let labels: Vec<String> = (1..=waypoints.len()).map(|i| format!("w{i}")).collect();
         let _ = self.rec.log_static(
-            "world/waypoints",
+            layout::WAYPOINTS,
             &rerun::Points3D::new(waypoints.iter().map(p32))
                 .with_radii([0.08f32])
                 .with_labels(labels),
@@ -102,12 +116,12 @@ impl LiveBand {
         let here = p32(position);
         let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), heading);
         let _ = rec.log(
-            "world/vehicle",
+            layout::VEHICLE,
             &rerun::Transform3D::from_translation(here).with_quaternion(q32(&yaw)),
         );
         if let Some(prev) = self.previous {
             let _ = rec.log(
-                "world/trajectory",
+                layout::TRAJECTORY,
                 &rerun::LineStrips3D::new([[prev, here]]),
             );
         }
@@ -120,10 +134,10 @@ impl LiveBand {
                 .collect();
             let radii: Vec<[f32; 3]> = n.band.iter().map(|b| [b[3] as f32; 3]).collect();
             let _ = rec.log(
-                "world/band/bubbles",
+                layout::BUBBLES,
                 &rerun::Ellipsoids3D::from_centers_and_half_sizes(centres.clone(), radii),
             );
-            let _ = rec.log("world/band/path", &rerun::LineStrips3D::new([centres]));
+            let _ = rec.log(layout::BAND_PATH, &rerun::LineStrips3D::new([centres]));
         }
         if self.obstacles_revision != Some(obstacles.revision) {
             self.obstacles_revision = Some(obstacles.revision);
@@ -132,14 +146,11 @@ impl LiveBand {
                 .iter()
                 .filter(|id| !obstacles.obstacles.contains_key(*id))
             {
-                let _ = rec.log(
-                    format!("world/obstacles/{gone}"),
-                    &rerun::Clear::recursive(),
-                );
+                let _ = rec.log(obstacle_path(gone), &rerun::Clear::recursive());
             }
             self.logged_obstacles = obstacles.obstacles.keys().cloned().collect();
             for (id, o) in &obstacles.obstacles {
-                let path = format!("world/obstacles/{id}");
+                let path = obstacle_path(id);
                 let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), o.yaw);
                 let _ = match o.shape {
                     ShapeMsg::Ball { radius } => rec.log(

@@ -26,6 +26,8 @@
 //!   ([`Pilot::allocate`]), the τ envelope ([`Pilot::envelope`]) and the guidance's `U_max`
 //!   capped to it ([`faults::derated_u_max`]).
 //! * [`frames`]: world ↔ body rotations and Eq. (23) in the world frame.
+//! * [`layout`]: the Rerun entity paths of a recording, as plain `&str` (no Rerun here), the
+//!   one layout that the simulator's recording and the driver's live stream both log to.
 //!
 //! ```
 //! use nalgebra::Vector4;
@@ -62,6 +64,7 @@ extern crate alloc;
 
 pub mod faults;
 pub mod frames;
+pub mod layout;
 pub mod mirror;
 mod pilot;
 pub mod stats;
