@@ -21,6 +21,8 @@
 //! SEABAND_FUZZ_INPUTS=1000000 cargo test -p seaband-driver --release --test fuzz -- --nocapture
 //! ```
 
+mod common;
+
 use std::net::UdpSocket;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -36,29 +38,7 @@ use seaband_gnc::NavState;
 use seaband_link::codec::decode_datagram;
 use seaband_link::signing::{LinkSigning, SigningConfig, SigningKey};
 
-/// xorshift64*: deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    fn byte(&mut self) -> u8 {
-        self.next() as u8
-    }
-    fn chance(&mut self, one_in: usize) -> bool {
-        self.below(one_in) == 0
-    }
-    fn bytes(&mut self, n: usize) -> Vec<u8> {
-        (0..n).map(|_| self.byte()).collect()
-    }
-}
+use common::rng::Rng;
 
 fn inputs() -> u64 {
     std::env::var("SEABAND_FUZZ_INPUTS")

@@ -45,22 +45,10 @@ impl Diagnostic {
         message: impl Into<String>,
         help: Option<String>,
     ) -> Self {
-        let (line, column, source_line) = match span_of(text, &spelled_as_in(text, field)) {
-            Some(span) => {
-                let lc = line_col(text, span.start);
-                (lc.line, lc.column, line_text(text, lc.line).to_string())
-            }
-            None => (0, 0, String::new()),
-        };
+        let offset = span_of(text, &spelled_as_in(text, field)).map(|span| span.start);
         Self {
-            severity,
-            file: file.to_path_buf(),
-            line,
-            column,
             field: field.to_string(),
-            message: message.into(),
-            help,
-            source_line,
+            ..Self::at_offset(severity, file, text, offset, message, help)
         }
     }
 

@@ -1,11 +1,14 @@
 //! Errors in a sweep spec, with the file, line, column and field they come from.
 //!
 //! Rendered like the world files' diagnostics (`error: FILE:LINE:COL: `field`: message`,
-//! the offending line with a caret, then `= help:`).
+//! the offending line with a caret, then `= help:`): the rendering is
+//! `seaband_scenario::Diagnostic`'s, one copy for both.
 
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+use seaband_scenario::{Diagnostic, Severity};
 
 /// One error in a spec (or in a world it names).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -56,44 +59,27 @@ impl SpecDiagnostic {
     }
 }
 
-/// Line and column (1-based, columns in characters) of byte `offset` of `text`.
+/// Line and column (1-based, columns in characters) of byte `offset` of `text`
+/// (`seaband_scenario::line_col`, the world files' own).
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while offset > 0 && !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[start..].chars().count() + 1)
+    let lc = seaband_scenario::line_col(text, offset);
+    (lc.line, lc.column)
 }
 
 impl fmt::Display for SpecDiagnostic {
+    /// The world files' rendering (`seaband_scenario::Diagnostic`), as an error.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "error: {}", self.file.display())?;
-        if self.line > 0 {
-            write!(f, ":{}:{}", self.line, self.column)?;
-        }
-        if !self.field.is_empty() {
-            write!(f, ": `{}`", self.field)?;
-        }
-        writeln!(f, ": {}", self.message)?;
-        if self.line > 0 && !self.source_line.is_empty() {
-            let gutter = self.line.to_string().len();
-            writeln!(f, "{:gutter$} |", "")?;
-            writeln!(f, "{} | {}", self.line, self.source_line)?;
-            let pad: String = self
-                .source_line
-                .chars()
-                .take(self.column.saturating_sub(1))
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            writeln!(f, "{:gutter$} | {pad}^", "")?;
-        }
-        if let Some(help) = &self.help {
-            writeln!(f, "  = help: {help}")?;
-        }
-        Ok(())
+        let d = Diagnostic {
+            severity: Severity::Error,
+            file: self.file.clone(),
+            line: self.line,
+            column: self.column,
+            field: self.field.clone(),
+            message: self.message.clone(),
+            help: self.help.clone(),
+            source_line: self.source_line.clone(),
+        };
+        write!(f, "{d}")
     }
 }
 

@@ -5,6 +5,8 @@
 // REQUEST_DATA_STREAM and the *_INT global frames are superseded in MAVLink but still sent.
 #![allow(deprecated)]
 
+pub mod rng;
+
 use std::net::{SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
