@@ -191,6 +191,35 @@ waypoints = [[5, 0, 2]]
         assert!(err.to_string().contains("test.toml:15:"), "{err}");
     }
 
+    /// Sizes the builder allocates from are bounded: a mistyped `laps` or net resolution is
+    /// a located error, not gigabytes (found by the 10⁶-input fuzz campaign of
+    /// sim/tests/fuzz_inputs.rs, which `laps = 300000000` drove out of memory).
+    #[test]
+    fn allocation_sizes_are_bounded() {
+        let text = MINIMAL.replace("[mission]\n", "[mission]\nlaps = 300000000\n");
+        let err = parse(&text).unwrap_err();
+        let d = &err.diagnostics()[0];
+        assert_eq!(d.field, "mission.laps", "{err}");
+        assert!(parse(&MINIMAL.replace("[mission]\n", "[mission]\nlaps = 260\n")).is_ok());
+
+        let pen = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds/sim-net-pen-docking.toml"),
+        )
+        .unwrap();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds/x.toml");
+        assert!(parse_world(&pen, &path).is_ok());
+        for (field, value) in [("segments", 100_000_000), ("rings", 100_000_000)] {
+            let text = pen.replace("[net_pen]\n", &format!("[net_pen]\n{field} = {value}\n"));
+            let err = parse_world(&text, &path).unwrap_err();
+            assert!(
+                err.diagnostics()
+                    .iter()
+                    .any(|d| d.field == format!("net_pen.{field}")),
+                "{err}"
+            );
+        }
+    }
+
     #[test]
     fn waypoint_inside_obstacle_is_a_warning() {
         let text = format!(

@@ -210,7 +210,30 @@ fn check_mission(c: &mut Checker<'_>, w: &WorldFile) {
             "use laps = 1 or more",
         );
     }
+    // The laps are unrolled into one waypoint list when the world is built: bound it, so
+    // a mistyped `laps` is an error, not an allocation of gigabytes.
+    let laps = w.mission.laps.unwrap_or(1);
+    if laps
+        .checked_mul(w.mission.waypoints.len())
+        .is_none_or(|n| n > MAX_MISSION_WAYPOINTS)
+    {
+        c.error(
+            "mission.laps",
+            format!(
+                "{laps} laps of {} waypoints is more than {MAX_MISSION_WAYPOINTS} waypoints",
+                w.mission.waypoints.len()
+            ),
+            "use fewer laps (a 24 h soak of 6.2.2 is 260 laps)",
+        );
+    }
 }
+
+/// The most waypoints a mission may unroll to (`laps` × the waypoint list).
+pub const MAX_MISSION_WAYPOINTS: usize = 100_000;
+/// The most segments around a net pen's mesh.
+pub const MAX_NET_SEGMENTS: usize = 1024;
+/// The most rings down a net pen's mesh.
+pub const MAX_NET_RINGS: usize = 256;
 
 /// `[environment]`: current, waves, seafloor.
 fn check_environment(c: &mut Checker<'_>, w: &WorldFile) {
@@ -310,16 +333,22 @@ fn check_net_pens(c: &mut Checker<'_>, w: &WorldFile, names: &HashSet<&str>) {
             );
         }
         if let Some(s) = net.segments
-            && s < 8
+            && !(8..=MAX_NET_SEGMENTS).contains(&s)
         {
             c.error(
                 &format!("{p}.segments"),
-                "at least 8 segments",
+                format!("{s} segments: 8 to {MAX_NET_SEGMENTS}"),
                 "default 48",
             );
         }
-        if net.rings == Some(0) {
-            c.error(&format!("{p}.rings"), "at least 1 ring", "default 8");
+        if let Some(r) = net.rings
+            && !(1..=MAX_NET_RINGS).contains(&r)
+        {
+            c.error(
+                &format!("{p}.rings"),
+                format!("{r} rings: 1 to {MAX_NET_RINGS}"),
+                "default 8",
+            );
         }
     }
 }
