@@ -1280,23 +1280,7 @@ impl ObstacleSet {
         max: &Vec3,
         mut f: impl FnMut(ObstacleId, &Obstacle),
     ) {
-        if self.bvh.is_empty() {
-            return;
-        }
-        let aabb = Aabb::new(to_glam(min), to_glam(max));
-        for leaf in self.bvh.intersect_aabb(&aabb) {
-            if let Some(slot) = self.slots.get(leaf as usize)
-                && let Some(o) = slot.obstacle.as_ref()
-            {
-                f(
-                    ObstacleId {
-                        index: leaf,
-                        generation: slot.generation,
-                    },
-                    o,
-                );
-            }
-        }
+        self.for_each_in_box_with_sigma(min, max, |id, o, _| f(id, o));
     }
 
     /// Calls `f` for every obstacle within `range` \[m\] (by bounding box) of `point`.
