@@ -28,7 +28,7 @@
 //! With an [`crate::external::ExternalCommand`] (software-in-the-loop) the planner, guidance and
 //! estimator are replaced by whatever the external program sends; the pilot's
 //! reference models and controller still track velocity setpoints
-//! ([`Pilot::control`]), as ArduSub's GUIDED mode would.
+//! ([`seaband_gnc::Pilot::control`]), as ArduSub's GUIDED mode would.
 //!
 //! The loop is a pure function of the built world (seeded randomness only):
 //! the same world and seed give bit-identical trajectories and metrics.
@@ -202,7 +202,7 @@ pub fn nominal_models(built: &BuiltWorld) -> Result<NominalModels, RunError> {
 
 /// The EKF's out-of-sequence history for sensors whose largest latency is
 /// `max_latency_s` (s), at GNC step `gnc_dt` (s): long enough to fuse the
-/// oldest sample at its own time ([`Ekf::update_at`]), off without latency.
+/// oldest sample at its own time ([`seaband_autopilot::Ekf::update_at`]), off without latency.
 pub fn ekf_history(max_latency_s: f64, gnc_dt: f64) -> HistoryParams {
     if max_latency_s <= 0.0 {
         return HistoryParams::disabled();
@@ -215,7 +215,7 @@ pub fn ekf_history(max_latency_s: f64, gnc_dt: f64) -> HistoryParams {
     }
 }
 
-/// The [`Pilot`] configuration of `built`: its band, guidance and controller, the global
+/// The [`seaband_gnc::Pilot`] configuration of `built`: its band, guidance and controller, the global
 /// fallback only with the planner on, the default reference models. An open-loop world
 /// (`OpenLoop`, `OpenLoopThrusters`) gets no controller: its schedule is the force.
 pub fn pilot_config(built: &BuiltWorld) -> PilotConfig {

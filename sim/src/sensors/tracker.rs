@@ -189,7 +189,7 @@ impl ObstacleTracker {
 
     /// The filter's estimate at `t`: position predicted at constant velocity from the last
     /// fix, velocity and its uncertainty. `None` before the first fix. After only one fix
-    /// the velocity is 0 (its prior), with standard deviation [`INITIAL_VELOCITY_STD`].
+    /// the velocity is 0 (its prior), with standard deviation `INITIAL_VELOCITY_STD` (0.5 m/s).
     pub fn estimate(&self, t: f64) -> Option<TrackEstimate> {
         let f = self.filter.as_ref()?;
         Some(TrackEstimate {
