@@ -842,6 +842,9 @@ impl Band {
         }
         // Obstacles within range, Eq. (13) and Eq. (31).
         let mut clear_obs = f64::INFINITY;
+        // Under `Predict`: the clearance to the swept volumes of the moving solids only (see
+        // `tight_weight`).
+        let mut clear_moving = f64::INFINITY;
         // Under `Predict` the bubble's arrival-time window, and a search box grown by how far
         // the fastest obstacle can come in that time.
         let (window, search) = match ctx.predict {
@@ -876,6 +879,9 @@ impl Band {
                 clear_obs = clear_obs.min(q.distance);
                 match o.kind {
                     ObstacleKind::Solid => {
+                        if ctx.predict.is_some() && (o.velocity != Vec3::zeros() || sigma > 0.0) {
+                            clear_moving = clear_moving.min(q.distance);
+                        }
                         let offset = o.shape.as_ball().map_or(0.0, |b| b.radius);
                         let fe = external_force(
                             d_aff(q.distance, offset, params),
@@ -935,7 +941,9 @@ impl Band {
             let w = if clear_obs < 0.0 {
                 1.0
             } else {
-                (share / s_ref).min(1.0)
+                (share / s_ref)
+                    .min(1.0)
+                    .max(tight_weight(clear_moving, params))
             };
             curvature *= w;
             ext *= w;
@@ -1648,6 +1656,30 @@ impl Band {
             BandStatus::Ok
         }
     }
+}
+
+/// [`ObstacleMotion::Predict`] only: the least weight of a bubble's external forces under
+/// [`Discretization::LengthWeighted`], from its clearance `c` \[m\] to the swept volumes of the
+/// moving solids (`f64::INFINITY` when none is in range; then 0, and the length share alone
+/// weights the forces, as in the paper's band).
+///
+/// Weighted by its share of band length (`share / s_ref`, 0.06 for the 0.6 m gaps of
+/// `r_min` bubbles in the simulation preset), a bubble's Eq. (13) repulsion is far weaker than
+/// the springs' pull towards the straight line between its neighbours, and the band comes
+/// to rest *inside* `d_safe` of a moving obstacle's swept volume: measured on the random
+/// crossings of `sweeps/static-vs-predicted.toml`, the bubbles next to the vehicle sat at
+/// `c ≈ 0` for seconds while the ball passed over them. A static obstacle lets the band settle
+/// over many updates as the vehicle approaches; a crossing one arrives within a few
+/// seconds, at up to `U_max`. So a bubble whose clearance to a moving solid is below
+/// `r_min + d_safe` (where Eq. 19 has already shrunk it to `r_min`) gets more of its force,
+/// linearly up to all of it at `c ≤ d_safe`:
+/// `w ≥ clamp((r_min + d_safe − c) / r_min, 0, 1)`. Continuous in `c`; the curvature
+/// estimate `c_i` of the step rule is weighted alike, so the step stays a damped Newton step.
+fn tight_weight(c: f64, params: &BandParams) -> f64 {
+    if c.is_nan() {
+        return 0.0;
+    }
+    ((params.r_min + params.d_safe - c) / params.r_min).clamp(0.0, 1.0)
 }
 
 /// Distance from `p` to the segment `[a, b]` \[m\].
