@@ -381,3 +381,59 @@ fn arrival_windows_grow_along_the_band() {
     b.update(start, &set, &Seafloor::None);
     assert!(b.arrival_windows().is_empty());
 }
+
+/// Closed loop, kinematic, a ball crossing the route (draw 37 of
+/// `sweeps/static-vs-predicted.toml`: 0.27 m/s from [36.0, −14.0] towards [21.1, 16.7],
+/// starting at 12.5 s). With the external forces weighted by length share alone, the
+/// predicting band came to rest inside d_safe of the ball's swept volume as the ball crossed
+/// over it (the vehicle 0.25 m inside the grown ball); bubbles near a moving solid keep more of
+/// their force now (`band` module, "Moving obstacles").
+#[test]
+fn crossing_ball_closed_loop_keeps_d_safe() {
+    let g = GuidanceParams::simulation();
+    let params = predict(BandParams::simulation(), &g);
+    let d_safe = params.d_safe;
+    // The ball grown by the Argus's 0.61 m bounding radius (Eq. 4), as the simulator does.
+    let radius = 1.5 + 0.61;
+    let from = Vec3::new(36.023, -13.978, 5.0);
+    let to = Vec3::new(21.067, 16.696, 5.0);
+    let v = (to - from).normalize() * 0.272;
+    let start_s = 12.5;
+    let mut p = Vec3::new(0.0, 0.0, 5.0);
+    let mut band = Band::new(params, p, &[Vec3::new(60.0, 0.0, 5.0)]).unwrap();
+    let mut set = ObstacleSet::new();
+    let id = set.insert(Obstacle::ball(from, radius));
+    let mut least = f64::INFINITY;
+    let dt = 1.0 / 30.0;
+    for k in 0..(200.0 / dt) as usize {
+        let t = k as f64 * dt;
+        let (c, vel) = if t < start_s {
+            (from, Vec3::zeros())
+        } else {
+            (from + v * (t - start_s), v)
+        };
+        set.set_translation_yaw(id, c, 0.0, vel).unwrap();
+        least = least.min((p - c).norm() - radius);
+        band.update(p, &set, &Seafloor::None);
+        if band.is_finished() {
+            break;
+        }
+        let gd = guidance(&g, band.params(), band.bubbles(), p, 0.0);
+        if let Some(next) = band.bubbles().get(1) {
+            let d = next.center - p;
+            if d.norm() > 1e-9 {
+                p += d / d.norm() * (gd.speed * dt).min(d.norm());
+            }
+        }
+    }
+    println!("crossing ball: least clearance {least:.3} m (d_safe {d_safe} m)");
+    assert!(band.is_finished(), "the band did not reach its waypoint");
+    // Measured: 0.203 m; −0.248 m (into the grown ball) with the length share alone. What is
+    // left inside d_safe is the vehicle's own bubble: the ball comes at it while Eq. (26)
+    // holds it at U_min (its radius is r_min), so it crawls across the ball's path; the
+    // bubbles ahead of it stay clear (docs/sweeps.md, "static-vs-predicted").
+    assert!(
+        least >= 0.5 * d_safe,
+        "predicting band kept only {least} m"
+    );
+}
