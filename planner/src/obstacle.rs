@@ -459,6 +459,13 @@ impl Obstacle {
             let (a, b) = (c + v * t0, c + v * t1);
             // The capsule swept by the ball: the ball around the closest point of the segment.
             ball_surface(point, &closest_on_segment(point, &a, &b), ball.radius)
+        } else if t0 == t1 {
+            // A window of one instant (two windows clipped to the prediction horizon): the
+            // obstacle where it will be then, a point query instead of a shape cast.
+            let shift = v * t0;
+            let mut q = self.query(&(point - shift))?;
+            q.closest += shift;
+            q
         } else {
             self.swept_general(point, t0, t1)?
         };
@@ -1470,6 +1477,48 @@ mod tests {
             Bounded::Within(q) => assert!((q.distance + 17.0).abs() < 1e-9, "{q:?}"),
             other => panic!("{other:?}"),
         }
+    }
+
+    /// A window of one instant (`t0 == t1`, e.g. two windows clipped to the prediction
+    /// horizon) is the obstacle at its pose then: [`Obstacle::query_swept`] answers it with
+    /// a point query at `p − v t0`. It equals the point query to the obstacle moved to
+    /// that pose (the definition) to 1e-12 in distance, normal and closest point, inside and
+    /// out. The shape cast of a zero-length segment (`swept_general`, what answered before)
+    /// is GJK's approximation of the same: measured up to 5.5e-6 m off in distance and 1.5e-3
+    /// m in the closest point on these probes.
+    #[test]
+    fn one_instant_window_is_the_point_query_at_the_predicted_pose() {
+        let v = Vec3::new(0.3, -0.4, 0.1);
+        let shapes = [
+            Obstacle::cuboid(Vec3::new(1.0, -2.0, 6.0), Vec3::new(1.0, 1.5, 0.8), 0.4),
+            Obstacle::capsule(Vec3::new(0.0, 0.0, 4.0), Vec3::new(1.0, 2.0, 6.0), 0.8),
+        ];
+        let (mut worst, mut cast_worst): (f64, f64) = (0.0, 0.0);
+        let mut inside = 0;
+        for o in shapes {
+            let o = o.with_velocity(v);
+            for t in [0.0, 2.5, 30.0] {
+                let mut moved = o.clone();
+                moved.pose.translation += crate::Pose::from_translation(to_glam(&(v * t))).translation;
+                // Far and near, and close around the predicted centre (inside).
+                let centre = from_glam(moved.pose.translation);
+                let near = probe_points(500).into_iter().map(|p| centre + p * 0.05);
+                for p in probe_points(2000).into_iter().chain(near) {
+                    let fast = o.query_swept(&p, t, t, 0.0).unwrap();
+                    let exact = moved.query(&p).unwrap();
+                    inside += usize::from(fast.distance < 0.0);
+                    worst = worst
+                        .max((fast.distance - exact.distance).abs())
+                        .max((fast.closest - exact.closest).norm())
+                        .max((fast.normal - exact.normal).norm());
+                    let cast = o.swept_general(&p, t, t).unwrap();
+                    cast_worst = cast_worst.max((cast.distance - exact.distance).abs());
+                }
+            }
+        }
+        assert!(worst <= 1e-12, "largest difference {worst:e}");
+        assert!(cast_worst <= 1e-5, "the shape cast was {cast_worst:e} m off");
+        assert!(inside > 50, "{inside} probes inside");
     }
 
     /// The swept box bound of a moving cuboid never says `Beyond` for a surface within range.
