@@ -6,9 +6,10 @@
 //! test flies a seeded subset of the same kind of scenario: 32 crossings drawn here by our
 //! own generator (SplitMix64, fixed seed) over the sweep's ranges, each in both modes,
 //! 64 runs of about 1 s of CPU each, on two threads (33 s measured on two cores, 63 s loaded). The
-//! full simulator is used rather than a planner-level loop because the failures the sweep
-//! found (d_safe broken while the vehicle tracks a band that gave way in time) are in the
-//! closed loop: a kinematic stand-in for the vehicle would not show them.
+//! full simulator is used rather than a planner-level loop: the clearance is the vehicle's,
+//! in the closed loop. (The sweep's d_safe violations, 31 of 200, turned out to be the
+//! band's: it came to rest inside d_safe of the ball's swept volume; see the `band` module
+//! docs of seaband-planner and docs/sweeps.md.)
 //!
 //! Each scenario is `sweeps/worlds/random-crossing.toml` (the Argus Mini, simulation preset
 //! of Sec. 5.1.1, U_max = 0.5 m/s, d_safe = 0.3 m, 60 m straight at 5 m depth) with the
@@ -158,12 +159,11 @@ fn the_velocity_aware_band_never_collides_on_random_crossings() {
         vio_p < vio_s,
         "predict broke d_safe {vio_p} times, static {vio_s}"
     );
-    // Issue 12's acceptance (d_safe broken in ≤ 2 % of the scenarios) is not met: the
-    // sweep measures 37 of 200 (18.5 %). A known failure: if it starts to hold, update
-    // docs/sweeps.md and make this an assertion.
+    // Issue 12's acceptance: d_safe broken in ≤ 2 % of the scenarios (the sweep of 200:
+    // 0 of 200 since bubbles near a moving solid keep more of their repulsion; 31 of 200
+    // before, docs/sweeps.md).
     assert!(
-        vio_p as f64 > 0.02 * n_p as f64,
-        "XPASS: the velocity-aware band kept d_safe in {} of {n_p}: update docs/sweeps.md",
-        n_p - vio_p
+        vio_p as f64 <= 0.02 * n_p as f64,
+        "the velocity-aware band broke d_safe in {vio_p} of {n_p} crossings (≤ 2 % asked)"
     );
 }
