@@ -53,6 +53,13 @@
 //! fastest obstacle's reach over the window. Obstacles with zero velocity and uncertainty get
 //! the static query, so a static world gives bit-identical bands in both modes.
 //!
+//! Under [`Discretization::LengthWeighted`] a bubble's external forces are weighted by its
+//! share of band length; a bubble closer than `r_min + d_safe` to a *moving* solid's swept
+//! volume keeps more of them, linearly up to all of them at `d_safe` (`tight_weight`):
+//! with the length share alone the springs held the band inside d_safe while a crossing
+//! ball passed over it (31 of 200 random crossings broke d_safe, 0 with this rule;
+//! docs/sweeps.md). Static obstacles and the paper's band are not affected.
+//!
 //! The report is in space-time too: [`UpdateReport::min_clearance`] is the least distance of
 //! every band segment to the volume each obstacle sweeps over the segment's window (a lower
 //! bound of what a vehicle running along it then would see), and a waypoint is "in an
