@@ -1499,7 +1499,8 @@ mod tests {
             let o = o.with_velocity(v);
             for t in [0.0, 2.5, 30.0] {
                 let mut moved = o.clone();
-                moved.pose.translation += crate::Pose::from_translation(to_glam(&(v * t))).translation;
+                moved.pose.translation +=
+                    crate::Pose::from_translation(to_glam(&(v * t))).translation;
                 // Far and near, and close around the predicted centre (inside).
                 let centre = from_glam(moved.pose.translation);
                 let near = probe_points(500).into_iter().map(|p| centre + p * 0.05);
@@ -1517,7 +1518,10 @@ mod tests {
             }
         }
         assert!(worst <= 1e-12, "largest difference {worst:e}");
-        assert!(cast_worst <= 1e-5, "the shape cast was {cast_worst:e} m off");
+        assert!(
+            cast_worst <= 1e-5,
+            "the shape cast was {cast_worst:e} m off"
+        );
         assert!(inside > 50, "{inside} probes inside");
     }
 

@@ -432,8 +432,5 @@ fn crossing_ball_closed_loop_keeps_d_safe() {
     // left inside d_safe is the vehicle's own bubble: the ball comes at it while Eq. (26)
     // holds it at U_min (its radius is r_min), so it crawls across the ball's path; the
     // bubbles ahead of it stay clear (docs/sweeps.md, "static-vs-predicted").
-    assert!(
-        least >= 0.5 * d_safe,
-        "predicting band kept only {least} m"
-    );
+    assert!(least >= 0.5 * d_safe, "predicting band kept only {least} m");
 }
