@@ -238,13 +238,11 @@ fn head_on_ball_closed_loop() {
         out[0].0, out[1].0
     );
     assert!(out[0].0 < d_safe, "static band kept {} m", out[0].0);
-    // The band's own equilibrium sits at d_safe from what it sees (Eq. 19 gives r_min there
-    // and the repulsion balances the springs), and the vehicle runs the chords between
-    // bubbles, so the vehicle may pass a little inside d_safe. Measured with the default
-    // 30 s horizon: 0.369 m for d_safe = 0.3 m (20 s: 0.236 m, 40 s: 0.448 m, 60 s: 0.297 m).
-    // The paper's band around this moving ball: 0.053 m.
+    // Measured with the default 30 s horizon: 0.725 m for d_safe = 0.3 m (0.369 m before
+    // bubbles near a moving solid kept more of their repulsion, when the band's equilibrium
+    // sat at d_safe from what it saw). The paper's band around this moving ball: 0.053 m.
     assert!(
-        out[1].0 >= 0.95 * d_safe,
+        out[1].0 >= d_safe,
         "predicting band kept only {} m",
         out[1].0
     );
