@@ -242,7 +242,7 @@ fn head_on_ball_closed_loop() {
     // bubbles near a moving solid kept more of their repulsion, when the band's equilibrium
     // sat at d_safe from what it saw). The paper's band around this moving ball: 0.053 m.
     assert!(
-        out[1].0 >= d_safe,
+        out[1].0 >= 2.0 * d_safe,
         "predicting band kept only {} m",
         out[1].0
     );
