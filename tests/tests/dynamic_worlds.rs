@@ -101,9 +101,12 @@ fn surface_crossing_the_paper_band_breaks_d_safe() {
 /// the position predicted from the last fix instead of the fix held (the zero-order hold
 /// of the paper): the default (static) band keeps 0.946 m from it, against 0.679 m with
 /// the hold (measured, seed 1). The filter's velocity fed to the velocity-aware band
-/// (`obstacle_motion = "predict"`) makes it worse: the band collides with the ROV while it
-/// hovers at [0, 12.5] from 35 s to 110 s, which is why tracked obstacles keep the static
-/// band by default. Both are asserted so that a change shows here.
+/// (`obstacle_motion = "predict"`) made it worse until bubbles near a moving solid kept more
+/// of their repulsion (issue 12, the `band` module docs): the band collided with the ROV
+/// while it hovered at [0, 12.5] from 35 s to 110 s, which is why tracked obstacles keep the
+/// static band by default. Now it keeps 1.357 m, no contact; the default is unchanged (a
+/// decision left open, CHANGELOG.md). Both are asserted so that a change
+/// shows here.
 #[test]
 fn the_tracker_filter_in_the_intercepting_vehicle_world() {
     let s = run("field-intercepting-vehicle", "static");
@@ -120,8 +123,8 @@ fn the_tracker_filter_in_the_intercepting_vehicle_world() {
         "static band with the filter: {cs:.3} m (0.679 m with the hold)"
     );
     assert!(
-        !p.collisions.is_empty(),
-        "the predicting band no longer collides with the tracked ROV ({cp:.3} m): \
-         make it the default for tracked obstacles and update the docs"
+        p.collisions.is_empty(),
+        "the predicting band collides with the tracked ROV again ({cp:.3} m)"
     );
+    assert!(cp > cs, "predict {cp:.3} m, static {cs:.3} m");
 }
