@@ -40,7 +40,7 @@ fn clearance(m: &RunMetrics, target: &str) -> f64 {
 const D_SAFE_FROM_SURFACE_M: f64 = 0.61 + 0.3;
 
 /// Head-on at 0.4 m/s: the paper's band keeps less clearance than the velocity-aware band
-/// and breaks d_safe (measured 0.518 m against 0.786 m, seed 1; neither touches).
+/// and breaks d_safe (measured 0.518 m against 1.356 m, seed 1; neither touches).
 #[test]
 fn head_on_the_paper_band_comes_closer() {
     let s = run("head-on", "static");
