@@ -24,6 +24,38 @@ use crate::frames::{course_velocity_world, world_to_body};
 /// straight above or below: `atan2` of two tiny numbers would swing ψ_d around).
 pub const HEADING_HOLD_HORIZONTAL_M: f64 = 0.05;
 
+/// The default pop fraction of a pilot that steers from a navigation *estimate*
+/// ([`Pilot::set_pop_fraction`]): a waypoint is popped when the estimate is within half the
+/// acceptance radius.
+///
+/// **Why.** Algorithm 1 (lines 6–9) pops the next waypoint the moment the vehicle is within
+/// the acceptance radius `r_a`. On the truth that meets the requirement "the vehicle came
+/// within `r_a`". On an estimate `p̂ = p + e` it pops where `‖p̂ − w‖` first reaches `r_a`,
+/// on the sphere's rim, so the true distance there is `r_a` plus the error's component
+/// along the approach, and the vehicle then turns to the next waypoint (or, at the last
+/// one, stops): about half the waypoints whose path does not carry on through them are
+/// missed on the truth, whatever the size of the error. Measured on field case 6.2.2
+/// (`worlds/field-virtual-obstacles.toml`, EKF horizontal error mean 0.44 m, RMS 0.49 m,
+/// `r_a` = 1 m), seeds 1–10: the last waypoint was missed on the truth in 6 of 10 runs,
+/// each popped with the truth 1.08–1.61 m away and an estimate error of only 0.19–0.94 m
+/// (no larger than usual). Popping at `0.5 r_a` leaves a margin of `0.5 r_a` = 0.5 m, about
+/// the RMS error, for the error along the approach: 9 of 10 complete on the truth (the
+/// fault-thruster-dead world 10 of 10), at 4 % more mission time. `r_a` itself (the
+/// requirement, judged on the truth by the simulator's metrics) is unchanged.
+pub const ESTIMATE_POP_FRACTION: f64 = 0.5;
+
+/// How far (in acceptance radii, `∫ ‖(u, v)‖ dt` of the navigation velocity) a pilot
+/// with a pop fraction below 1 lets the vehicle travel after its estimate first came within
+/// the acceptance radius `r_a` of the next waypoint, before it gives up on the inner sphere
+/// and pops the waypoint (Algorithm 1's own test, the estimate within `r_a`, was met).
+///
+/// 2 = the sphere's diameter: a vehicle that crossed the acceptance sphere without reaching
+/// the inner one (it cannot turn or slow down enough, e.g. with a thruster stuck at a force
+/// the pilot is not told of) pops it on the way out instead of circling back into whatever
+/// lies around the waypoint (`worlds/fault-thruster-stuck.toml`: without this it circles
+/// `w4` and hits O2); a vehicle creeping in at `U_min` = 0.05 m/s still has about 40 s.
+pub const POP_TRAVEL_RADII: f64 = 2.0;
+
 /// The low-level controller the pilot runs, built for the nominal model given to
 /// [`Pilot::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -236,6 +268,12 @@ pub struct Pilot {
     psi_target: Option<f64>,
     controller: Option<Controller>,
     last_nu: Option<Vector4<f64>>,
+    /// The band pops a waypoint within `pop_fraction · acceptance_radius`
+    /// ([`Pilot::set_pop_fraction`]).
+    pop_fraction: f64,
+    /// Travel (m, `∫ ‖(u, v)‖ dt` of the navigation velocity) since the estimate first came within the
+    /// acceptance radius of the next waypoint; `None` before.
+    pop_travel: Option<f64>,
 }
 
 impl Pilot {
@@ -288,6 +326,8 @@ impl Pilot {
             psi_target: None,
             controller,
             last_nu: None,
+            pop_fraction: ESTIMATE_POP_FRACTION,
+            pop_travel: None,
         })
     }
 
@@ -329,9 +369,11 @@ impl Pilot {
     /// The band's parameters as flown: the configuration's, with the velocity-aware band's
     /// arrival-time model ([`seaband_planner::Prediction`], issue 12) at the derated `U_max`
     /// while a thruster has failed, so the band times its bubbles at the speed the guidance
-    /// will really ask for.
+    /// will really ask for, and the acceptance radius at which the band pops a waypoint
+    /// scaled by the pop fraction ([`Pilot::set_pop_fraction`]).
     pub fn band_params(&self) -> BandParams {
         let mut b = self.config.band.clone();
+        b.acceptance_radius = self.pop_fraction * b.acceptance_radius;
         if let ObstacleMotion::Predict(p) = &mut b.obstacle_motion {
             p.u_max = p.u_max.min(self.guidance.u_max).max(p.u_min);
         }
@@ -344,6 +386,84 @@ impl Pilot {
             && band.params() != &params
         {
             // Valid: the configuration's, with U_max lowered inside [U_min, U_max].
+            let _ = band.set_params(params);
+        }
+    }
+
+    /// Sets the pop fraction `f` ∈ (0, 1]: the band pops a waypoint when the navigation
+    /// position is within `f · r_a` of it (`r_a` = the configuration's
+    /// `band.acceptance_radius`, the mission's requirement). A new pilot has
+    /// [`ESTIMATE_POP_FRACTION`] (0.5: it steers from an estimate, and the rim of the
+    /// estimate's acceptance sphere is on average outside the true one, see there); a pilot
+    /// that steers from the true position (a simulator world without an estimator) sets 1,
+    /// Algorithm 1 as printed. Takes effect on the band at once.
+    ///
+    /// # Errors
+    /// [`PilotError::Params`] (`what` = `"the pop fraction"`) for `f` not finite or outside
+    /// (0, 1]; nothing changes then.
+    pub fn set_pop_fraction(&mut self, f: f64) -> Result<(), PilotError> {
+        let bad = |source| PilotError::Params {
+            what: "the pop fraction",
+            source,
+        };
+        if !f.is_finite() {
+            return Err(bad(ParamsError::NotFinite {
+                field: "pop_fraction",
+                value: f,
+            }));
+        }
+        if f <= 0.0 {
+            return Err(bad(ParamsError::NotPositive {
+                field: "pop_fraction",
+                value: f,
+            }));
+        }
+        if f > 1.0 {
+            return Err(bad(ParamsError::Inconsistent(
+                "pop_fraction must be at most 1 (the acceptance radius is the requirement)",
+            )));
+        }
+        self.pop_fraction = f;
+        self.retime_band();
+        Ok(())
+    }
+
+    /// The pop fraction ([`Pilot::set_pop_fraction`]).
+    pub fn pop_fraction(&self) -> f64 {
+        self.pop_fraction
+    }
+
+    /// The radius (m) within which the band pops the next waypoint now, with the vehicle at
+    /// `p`: `f · r_a` ([`Pilot::set_pop_fraction`]; with `f` = 1, `r_a`, Algorithm 1 as
+    /// printed), or, once the vehicle has travelled [`POP_TRAVEL_RADII`] `· r_a` since its
+    /// estimate came within `r_a`, wide enough to pop it at once.
+    pub fn pop_radius(&self, p: Vec3) -> f64 {
+        let r_a = self.config.band.acceptance_radius;
+        match (self.pop_travel, self.remaining_waypoints().first()) {
+            (Some(s), Some(w)) if self.pop_fraction < 1.0 && s >= POP_TRAVEL_RADII * r_a => {
+                (w - p).norm() + r_a
+            }
+            _ => self.pop_fraction * r_a,
+        }
+    }
+
+    /// Before a band update at `p`: starts the travel count when the estimate first comes
+    /// within `r_a` of the next waypoint, and gives the band the pop radius of now.
+    fn watch_pop(&mut self, p: Vec3) {
+        if self.pop_fraction >= 1.0 || self.pop_travel.is_some() {
+            // Nothing to watch, or already counting.
+        } else if let Some(w) = self.remaining_waypoints().first()
+            && (w - p).norm() <= self.config.band.acceptance_radius
+        {
+            self.pop_travel = Some(0.0);
+        }
+        let r = self.pop_radius(p);
+        if let Some(band) = self.band.as_mut()
+            && band.params().acceptance_radius != r
+        {
+            let mut params = band.params().clone();
+            params.acceptance_radius = r;
+            // Valid: a positive multiple of the validated acceptance radius.
             let _ = band.set_params(params);
         }
     }
@@ -419,6 +539,7 @@ impl Pilot {
     ) -> Result<(), PilotError> {
         self.band = None;
         self.done = false;
+        self.pop_travel = None;
         let band = Band::new(self.band_params(), position, waypoints)?;
         self.fallback = match &self.config.fallback {
             Some(p) => Some(
@@ -459,6 +580,7 @@ impl Pilot {
         };
         self.band = None;
         self.done = false;
+        self.pop_travel = None;
         let mut fallback = Fallback::new(params.clone()).map_err(|source| PilotError::Params {
             what: "the global fallback",
             source,
@@ -548,14 +670,21 @@ impl Pilot {
             fallback: None,
             guidance: None,
         };
-        let Some(band) = self.band.as_mut() else {
+        if self.band.is_none() {
             return hold(PilotStatus::Idle);
-        };
+        }
         if self.done {
             return hold(PilotStatus::Done);
         }
         let p = nav.position();
+        self.watch_pop(p);
+        let Some(band) = self.band.as_mut() else {
+            return hold(PilotStatus::Idle);
+        };
         let mut report = band.update(p, obstacles, seafloor);
+        if report.waypoints_reached > 0 {
+            self.pop_travel = None;
+        }
         let mut fallback = None;
         if let Some(f) = self.fallback.as_mut() {
             let fb = f.step(dt, band, &report, obstacles, seafloor);
@@ -579,6 +708,9 @@ impl Pilot {
             };
         }
         let g = guidance(&self.guidance, band.params(), band.bubbles(), p, nav.eta[3]);
+        if let Some(s) = self.pop_travel.as_mut() {
+            *s += <f64 as ComplexField>::hypot(nav.nu[0], nav.nu[1]) * dt;
+        }
         // ψ_d = χ_d (Sec. 4.1); the course is undefined with the next bubble straight above
         // or below: keep the last heading then.
         let next = band.bubbles().get(1).map(|b| b.center - p);
