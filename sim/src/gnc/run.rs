@@ -953,6 +953,11 @@ fn pilot_of(
     planner_obstacles: &ObstacleSet,
 ) -> Result<Pilot, RunError> {
     let mut pilot = Pilot::new(pilot_config(built), controller_model).map_err(pilot_error)?;
+    if !matches!(built.estimator, EstimatorChoice::Ekf { .. }) {
+        // Steering from the true position: pop on the acceptance radius itself (Algorithm 1
+        // as printed); the pilot's default pop fraction is for an estimate.
+        pilot.set_pop_fraction(1.0).map_err(pilot_error)?;
+    }
     let waypoints: Vec<Vec3> = built.mission.iter().map(|p| v3(*p)).collect();
     if built.cold_start {
         // Issue 13 §3: the band starts along global paths on the geometry the planner
