@@ -997,6 +997,94 @@ mod tests {
         assert!(matches!(out.plan.status, PilotStatus::Band(_)));
     }
 
+    /// The estimate-vs-truth miss of 6.2.2: on an estimate the pilot pops within half the
+    /// acceptance radius (1 m, field preset), on the truth within the radius itself.
+    #[test]
+    fn on_an_estimate_a_waypoint_pops_within_half_the_acceptance_radius() {
+        let w = Vec3::new(10.0, 0.0, 5.0);
+        let step = |pilot: &mut Pilot, x: f64| {
+            pilot
+                .step(
+                    0.1,
+                    &nav(Vec3::new(x, 0.0, 5.0), 0.0),
+                    &ObstacleSet::new(),
+                    &Seafloor::None,
+                )
+                .plan
+                .waypoints_reached
+        };
+        let mut estimate = pilot(ControllerConfig::None);
+        assert_eq!(estimate.pop_fraction(), ESTIMATE_POP_FRACTION);
+        estimate
+            .set_mission(Vec3::new(0.0, 0.0, 5.0), 0.0, &[w])
+            .unwrap();
+        assert_eq!(
+            step(&mut estimate, 9.2),
+            0,
+            "0.8 m: inside r_a, outside 0.5 r_a"
+        );
+        assert_eq!(step(&mut estimate, 9.6), 1, "0.4 m");
+
+        let mut truth = pilot(ControllerConfig::None);
+        truth.set_pop_fraction(1.0).unwrap();
+        truth
+            .set_mission(Vec3::new(0.0, 0.0, 5.0), 0.0, &[w])
+            .unwrap();
+        assert_eq!(
+            step(&mut truth, 9.2),
+            1,
+            "Algorithm 1 as printed pops at 0.8 m"
+        );
+        // The configured acceptance radius (the requirement) is untouched.
+        assert_eq!(estimate.config().band.acceptance_radius, 1.0);
+    }
+
+    /// A vehicle that crosses the acceptance sphere without reaching the inner one pops
+    /// the waypoint after `POP_TRAVEL_RADII · r_a` of travel, rather than circling back.
+    #[test]
+    fn a_vehicle_that_crosses_the_sphere_pops_on_its_way_out() {
+        let w = Vec3::new(10.0, 0.0, 5.0);
+        let mut pilot = pilot(ControllerConfig::None);
+        pilot
+            .set_mission(
+                Vec3::new(0.0, -0.8, 5.0),
+                0.0,
+                &[w, Vec3::new(20.0, 0.0, 5.0)],
+            )
+            .unwrap();
+        // At 0.25 m/s along y = −0.8 m: inside r_a (|x − 10| ≤ 0.6 m) for 4.8 s, 1.2 m;
+        // the 2 m of travel are used up 8 s after entering, 1.4 m past the sphere.
+        let (u, dt) = (0.25, 0.1);
+        let mut popped_at = None;
+        for k in 0..=400 {
+            let x = 8.0 + u * dt * f64::from(k);
+            let mut at = nav(Vec3::new(x, -0.8, 5.0), 0.0);
+            at.nu[0] = u;
+            let out = pilot.step(dt, &at, &ObstacleSet::new(), &Seafloor::None);
+            if out.plan.waypoints_reached > 0 {
+                popped_at = Some(x);
+                break;
+            }
+        }
+        let x = popped_at.expect("never popped");
+        // Entered at x = 9.4 m; 2 m of travel later (within a step).
+        assert!((x - 11.4).abs() <= u * dt + 1e-9, "popped at x = {x}");
+        assert_eq!(pilot.remaining_waypoints(), &[Vec3::new(20.0, 0.0, 5.0)]);
+        // The next waypoint starts with the inner radius again.
+        assert_eq!(pilot.pop_radius(Vec3::new(x, -0.8, 5.0)), 0.5);
+    }
+
+    #[test]
+    fn a_pop_fraction_outside_zero_to_one_is_refused_and_changes_nothing() {
+        let mut pilot = pilot(ControllerConfig::None);
+        for f in [0.0, -0.5, 1.5, f64::NAN, f64::INFINITY] {
+            assert!(pilot.set_pop_fraction(f).is_err(), "{f}");
+            assert_eq!(pilot.pop_fraction(), ESTIMATE_POP_FRACTION);
+        }
+        pilot.set_pop_fraction(1.0).unwrap();
+        assert_eq!(pilot.pop_fraction(), 1.0);
+    }
+
     #[test]
     fn acceleration_feedback_is_the_difference_of_the_estimates() {
         // With AccelerationSource::Feedback the GSTA reads ν̇ from the feedback: the pilot

@@ -48,14 +48,23 @@ fn last_pop_s(out: &RunOutput) -> f64 {
 fn a_dead_thruster_slows_the_mission_without_collision_and_the_fault_is_recorded() {
     let healthy = run(&world("field-virtual-obstacles"));
     let dead = run(&world("fault-thruster-dead"));
-    // The world passes with its stated known failure (w4 missed on the truth at seed 1,
-    // the estimate-vs-truth miss of 6.2.2, see the world file).
+    // Both complete on the truth (with the pilot popping on half the acceptance radius;
+    // popping on the rim, w4 was missed on the truth at seed 1, see the world file).
     assert!(healthy.metrics.passed && dead.metrics.passed);
+    assert!(healthy.metrics.mission_complete && dead.metrics.mission_complete);
     assert!(dead.metrics.collisions.is_empty());
     let (t0, t1) = (last_pop_s(&healthy), last_pop_s(&dead));
     assert!(
         t1 > t0 + 5.0,
         "dead thruster {t1:.1} s vs healthy {t0:.1} s"
+    );
+    let (d0, d1) = (
+        healthy.metrics.mission_time_s.unwrap(),
+        dead.metrics.mission_time_s.unwrap(),
+    );
+    assert!(
+        d1 > d0 + 5.0,
+        "done on the truth: dead {d1:.1} s vs healthy {d0:.1} s"
     );
     let f = &dead.metrics.faults;
     assert_eq!(f.len(), 1, "{f:?}");
@@ -67,7 +76,9 @@ fn a_dead_thruster_slows_the_mission_without_collision_and_the_fault_is_recorded
             .iter()
             .any(|e| e.kind == "fault" && e.time_s == 60.0 && e.text.contains("thruster 0 dead"))
     );
-    println!("mission time: healthy {t0:.1} s, thruster 0 dead at 60 s {t1:.1} s");
+    println!(
+        "last pop: healthy {t0:.1} s, thruster 0 dead at 60 s {t1:.1} s; done on the truth {d0:.1} s, {d1:.1} s"
+    );
 }
 
 #[test]
