@@ -72,6 +72,10 @@ fn the_driver_plans_what_the_simulator_plans_along_6_2_2() {
         };
         let plan = sim.plan(dt, &nav, &obstacles, &built.seafloor);
         let out = driver.step(dt, &nav, &table);
+        assert_eq!(
+            plan.waypoints_reached, out.waypoints_reached,
+            "step {k}: waypoints popped"
+        );
         reached_sim += plan.waypoints_reached;
         reached_driver += out.waypoints_reached;
         let status_agrees = matches!(
@@ -111,9 +115,14 @@ fn the_driver_plans_what_the_simulator_plans_along_6_2_2() {
     }
     println!("largest setpoint difference {worst:e}");
     assert_eq!(reached_sim, reached_driver);
+    // Both pilots pop on half the acceptance radius (`ESTIMATE_POP_FRACTION`: they are
+    // built to steer from an estimate). Fed the true path of a run whose own pilot popped
+    // on its estimate, they pop the first three waypoints; the truth comes within 0.83 m of
+    // the last, inside the 1 m the world requires but not the 0.5 m they pop on, and the
+    // run ends before the 2 m of travel after which they would give up and pop it.
     assert_eq!(
         reached_sim,
-        built.mission.len(),
+        built.mission.len() - 1,
         "the mission along the true path"
     );
 }
