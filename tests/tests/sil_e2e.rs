@@ -307,12 +307,15 @@ fn trajectory(path: &Path) -> Vec<[f64; 4]> {
 /// `ATTITUDE` are `f32` (about 1e-6 m at 20 m). Each step's rounding is a force error
 /// of up to 0.17 N, which the two closed loops then carry apart. Measured on this
 /// machine (`cargo test -p seaband-tests --test sil_e2e -- --nocapture
-/// the_same_pilot`): 3 µm after the first step, 1.3 mm after 1 s, 9.4 mm by 60 s,
-/// 2.1 cm by 150 s, 0.30 m at the end (342 s); the runs are deterministic (lock-step),
-/// so the bounds below pin that at about 1.3× the measurement. They catch a second copy
-/// of the pilot: the driver with the band's k_ext at 3.9 instead of 4 (2.5 %) differs by
-/// 16.3 mm by 60 s and 27 mm by 150 s. tests/tests/pilot_equivalence.rs pins the pilot
-/// itself to the bit.
+/// the_same_pilot`): 1.1–1.3 mm after 1 s, 13.6–14.2 mm by 60 s, 3.2 cm by 150 s,
+/// 0.37 m at the end (two runs: they were not bit-identical run to run on this loaded
+/// machine); the bounds below pin that at about 1.3× the measurement. (Before the pilot popped on half the acceptance radius,
+/// `seaband_gnc::ESTIMATE_POP_FRACTION`: 9.4 mm, 2.1 cm, 0.30 m, and the driver with the
+/// band's k_ext at 3.9 instead of 4 differed by 16.3 mm by 60 s, beyond the bound of then.
+/// Since, the pops fall where the estimate creeps into the smaller sphere and the rounding
+/// carries the loops further apart: the same k_ext 3.9 variant differs by 14.0 mm, 2.5 cm
+/// and 0.31 m, inside these bounds, so this test no longer tells a 2.5 % gain change
+/// apart.) tests/tests/pilot_equivalence.rs pins the pilot itself to the bit.
 #[test]
 fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
     let (sim_bin, driver_bin) = binaries();
@@ -394,7 +397,7 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
         worst[3]
     );
     assert!(worst[0] <= 0.002, "{worst:?}");
-    assert!(worst[1] <= 0.012, "{worst:?}");
-    assert!(worst[2] <= 0.025, "{worst:?}");
-    assert!(worst[3] <= 0.4, "{worst:?}");
+    assert!(worst[1] <= 0.019, "{worst:?}");
+    assert!(worst[2] <= 0.042, "{worst:?}");
+    assert!(worst[3] <= 0.48, "{worst:?}");
 }
