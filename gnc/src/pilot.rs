@@ -373,7 +373,7 @@ impl Pilot {
     /// scaled by the pop fraction ([`Pilot::set_pop_fraction`]).
     pub fn band_params(&self) -> BandParams {
         let mut b = self.config.band.clone();
-        b.acceptance_radius = self.pop_fraction * b.acceptance_radius;
+        b.acceptance_radius *= self.pop_fraction;
         if let ObstacleMotion::Predict(p) = &mut b.obstacle_motion {
             p.u_max = p.u_max.min(self.guidance.u_max).max(p.u_min);
         }
