@@ -524,34 +524,14 @@ impl Obstacle {
         let seg_aabb = seg.compute_aabb(&pose_in_mesh);
         let shift = -seg_aabb.center();
         let margin = seg_aabb.half_extents();
-        // A segment (the band's polyline pieces, the search's checks) or a triangle (a
-        // moving obstacle's swept segment) gets a tighter lower bound per BVH node: the
-        // largest gap along its separating axes (`SeparatingAxes`), less a rounding margin,
-        // wherever the box–box bound alone does not already prune the node. No triangle in
-        // the box is closer than that, so the descent still ends on the same smallest
-        // distance (only the distance is kept, not which triangle gave it); it looks at
-        // fewer boxes and triangles.
-        let to_mesh = |p: Vector| pose_in_mesh.transform_point(p);
-        let axes = if let Some(s) = seg.as_segment() {
-            Some(SeparatingAxes::new(&[to_mesh(s.a), to_mesh(s.b)]))
-        } else {
-            seg.as_triangle()
-                .map(|t| SeparatingAxes::new(&[to_mesh(t.a), to_mesh(t.b), to_mesh(t.c)]))
-        };
         let best = mesh.bvh().find_best(
             limit,
-            |node: &parry3d_f64::partitioning::BvhNode, best_cost| {
-                let boxes = Aabb {
+            |node: &parry3d_f64::partitioning::BvhNode, _| {
+                Aabb {
                     mins: node.mins() + shift - margin,
                     maxs: node.maxs() + shift + margin,
                 }
-                .distance_to_origin();
-                match &axes {
-                    Some(axes) if boxes < best_cost => {
-                        boxes.max(axes.gap(node.mins(), node.maxs()) - BOUND_SLACK_M)
-                    }
-                    _ => boxes,
-                }
+                .distance_to_origin()
             },
             |part, _| {
                 mesh.map_untyped_part_at(part, |part_pose, part_shape, _| {
@@ -892,79 +872,6 @@ impl Obstacle {
                 })
             }
         }
-    }
-}
-
-/// Separating axes of a segment or a triangle against axis-aligned boxes: a lower bound
-/// \[m\] of the distance from the query shape to any box, for the BVH nodes of a
-/// shape–mesh descent (issue 13 §4). The axes are the ones the box–box bound does not
-/// try: the cross products of the shape's edges with the coordinate axes, and a
-/// triangle's normal. Projection onto a unit axis never lengthens a distance, so no point
-/// of a box (no triangle inside it) is closer to the shape than the gap between their
-/// projections on any of these axes.
-#[derive(Clone, Copy)]
-struct SeparatingAxes {
-    /// Unit axes, `n` of them.
-    u: [Vector; 10],
-    /// `|u|` componentwise: the box's half-extent along `u` is `|u| · h`.
-    abs_u: [Vector; 10],
-    /// The shape's projection `[lo, hi]` on each axis.
-    lo: [f64; 10],
-    hi: [f64; 10],
-    n: usize,
-}
-
-impl SeparatingAxes {
-    /// The axes of the convex hull of `points` (two: a segment; three: a triangle).
-    fn new(points: &[Vector]) -> Self {
-        let mut s = Self {
-            u: [Vector::ZERO; 10],
-            abs_u: [Vector::ZERO; 10],
-            lo: [0.0; 10],
-            hi: [0.0; 10],
-            n: 0,
-        };
-        let push = |s: &mut Self, c: Vector, scale: f64| {
-            let len = c.length();
-            if len > 1e-12 * (1.0 + scale) && s.n < 10 {
-                let u = c / len;
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for p in points {
-                    let x = u.dot(*p);
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
-                let k = s.n;
-                (s.u[k], s.abs_u[k], s.lo[k], s.hi[k]) = (u, u.abs(), lo, hi);
-                s.n += 1;
-            }
-        };
-        let m = points.len();
-        let edges = if m == 2 { 1 } else { m };
-        for i in 0..edges {
-            let d = points[(i + 1) % m] - points[i];
-            for e in [Vector::X, Vector::Y, Vector::Z] {
-                push(&mut s, d.cross(e), d.length());
-            }
-        }
-        if m == 3 {
-            let (d1, d2) = (points[1] - points[0], points[2] - points[0]);
-            push(&mut s, d1.cross(d2), d1.length() * d2.length());
-        }
-        s
-    }
-
-    /// The lower bound for the box `[mins, maxs]` (`≤ 0`: no information).
-    fn gap(&self, mins: Vector, maxs: Vector) -> f64 {
-        let c = 0.5 * (mins + maxs);
-        let h = 0.5 * (maxs - mins);
-        let mut g = f64::NEG_INFINITY;
-        for k in 0..self.n {
-            let x = self.u[k].dot(c);
-            let r = self.abs_u[k].dot(h);
-            g = g.max((x - r) - self.hi[k]).max(self.lo[k] - (x + r));
-        }
-        g
     }
 }
 
@@ -1548,127 +1455,6 @@ mod tests {
             within > 100 && beyond > 100,
             "{within} within, {beyond} beyond"
         );
-    }
-
-    /// The per-node bound of the shape–mesh descent never exceeds the distance: against
-    /// parry's distance from the segment or triangle to the box as a cuboid, for shapes that
-    /// miss, graze, cross and lie inside boxes. It is also tighter than the box–box bound in
-    /// many of these cases (else it would be useless).
-    #[test]
-    fn separating_axes_bound_the_distance_to_a_box() {
-        let pts = probe_points(2000);
-        let (mut tighter, mut touching) = (0, 0);
-        for w in pts.chunks_exact(5) {
-            let (a, b, c, h, e) = (w[0], w[1], w[2], w[3], w[4]);
-            let half = Vec3::new(h.x.abs() * 0.2 + 0.01, h.y.abs() * 0.1, h.z.abs() * 0.3);
-            let (mins, maxs) = (to_glam(&(c - half)), to_glam(&(c + half)));
-            let cuboid = parry3d_f64::shape::Cuboid::new(to_glam(&half));
-            let box_pose = Pose::from_translation(to_glam(&c));
-            let shapes: [&[Vec3]; 5] = [
-                &[a, b],
-                &[a, a],
-                &[c - 0.5 * half, b],
-                &[a, b, e],
-                &[c, b, e],
-            ];
-            for pts in shapes {
-                let g: Vec<Vector> = pts.iter().map(to_glam).collect();
-                let gap = SeparatingAxes::new(&g).gap(mins, maxs);
-                let d = if g.len() == 2 {
-                    let seg = Segment::new(g[0], g[1]);
-                    parry3d_f64::query::distance(&Pose::IDENTITY, &seg, &box_pose, &cuboid)
-                } else {
-                    let tri = parry3d_f64::shape::Triangle::new(g[0], g[1], g[2]);
-                    parry3d_f64::query::distance(&Pose::IDENTITY, &tri, &box_pose, &cuboid)
-                }
-                .unwrap()
-                .distance;
-                assert!(gap <= d + 1e-9, "{pts:?} box {c:?}±{half:?}: {gap} > {d}");
-                let mut shape_box = Aabb::from_points(g.iter().copied());
-                shape_box.mins -= to_glam(&half);
-                shape_box.maxs += to_glam(&half);
-                let boxes = Aabb {
-                    mins: shape_box.mins - to_glam(&c),
-                    maxs: shape_box.maxs - to_glam(&c),
-                }
-                .distance_to_origin();
-                if gap > boxes + 1e-3 {
-                    tighter += 1;
-                }
-                if d == 0.0 {
-                    touching += 1;
-                }
-            }
-        }
-        assert!(
-            tighter > 200 && touching > 50,
-            "{tighter} tighter, {touching} touching"
-        );
-    }
-
-    /// Issue 13 §4: the segment–mesh descent with the per-node segment–box bound gives parry's
-    /// full `query::distance` bit for bit, bounded or not, for segments as long as the
-    /// simulation preset's bubbles are apart (up to 10 m) in every direction, against a net at
-    /// rest and a hull moved and turned by its pose, and for the triangles of the volume a
-    /// segment sweeps against the hull moving.
-    #[test]
-    fn pruned_segment_mesh_distance_is_parrys_bit_for_bit() {
-        let (v, t) = wavy_cylinder(48, 12);
-        let net = Obstacle::net(v.clone(), t.clone()).unwrap();
-        let mut hull = Obstacle::trimesh(v, t).unwrap();
-        hull.pose = pose_from_translation_yaw(Vec3::new(3.0, -4.0, 2.0), 0.7);
-        let pts = probe_points(1000);
-        let (mut below, mut cut) = (0, 0);
-        for w in pts.chunks_exact(2) {
-            let p = w[0];
-            let q = p
-                + (w[1] - p)
-                    * (10.0 / (w[1] - p).norm().max(1e-9))
-                    * (0.05 + 0.95 * (w[1].z + 5.0) / 25.0);
-            let seg = Segment::new(to_glam(&p), to_glam(&q));
-            for o in [&net, &hull] {
-                let full = parry3d_f64::query::distance(&Pose::IDENTITY, &seg, &o.pose, &*o.shape)
-                    .unwrap()
-                    .distance;
-                let unbounded = o.segment_distance_below(&seg, f64::MAX).unwrap().unwrap();
-                assert_eq!(unbounded.to_bits(), full.to_bits(), "{p:?}–{q:?}");
-                for limit in [0.3, 2.0, 6.0, 20.0] {
-                    match o.segment_distance_below(&seg, limit).unwrap() {
-                        Some(d) => {
-                            below += 1;
-                            assert_eq!(d.to_bits(), full.to_bits(), "{p:?}–{q:?} {limit}");
-                        }
-                        None => {
-                            cut += 1;
-                            assert!(full >= limit, "{p:?}–{q:?}: {full} < {limit}");
-                        }
-                    }
-                }
-            }
-        }
-        assert!(below > 300 && cut > 300, "{below} below, {cut} cut");
-        // Triangles: the parallelograms a segment sweeps against a moving hull.
-        let moving = hull.clone().with_velocity(Vec3::new(0.3, -0.2, 0.05));
-        let (mut below, mut cut) = (0, 0);
-        for w in pts.chunks_exact(2).take(200) {
-            let (p, q) = (w[0], w[0] + (w[1] - w[0]) * 0.2);
-            let full = moving
-                .segment_swept_distance(&p, &q, 1.0, 6.0, 0.0)
-                .unwrap();
-            for limit in [0.3, 2.0, 6.0] {
-                match moving.segment_swept_distance_below(&p, &q, 1.0, 6.0, 0.0, limit) {
-                    Some(d) if d < limit => {
-                        below += 1;
-                        assert_eq!(d.to_bits(), full.to_bits(), "{p:?}–{q:?} {limit}");
-                    }
-                    _ => {
-                        cut += 1;
-                        assert!(full >= limit, "{p:?}–{q:?}: {full} < {limit}");
-                    }
-                }
-            }
-        }
-        assert!(below > 50 && cut > 50, "{below} below, {cut} cut (swept)");
     }
 
     /// A closed mesh is signed: a point deep inside, farther than the range from every
