@@ -433,6 +433,11 @@ impl Obstacle {
     ///
     /// `None` when the point, the obstacle, the times or `sigma` are not finite.
     pub fn query_swept(&self, point: &Vec3, t0: f64, t1: f64, sigma: f64) -> Option<SurfaceQuery> {
+        if self.kind != ObstacleKind::Net
+            && let Some(ball) = self.shape.as_ball()
+        {
+            return self.query_swept_ball(ball.radius, point, t0, t1, sigma);
+        }
         if !(t0.is_finite() && t1.is_finite() && sigma.is_finite()) {
             return None;
         }
@@ -452,13 +457,6 @@ impl Obstacle {
             let mut q = self.query(&shifted)?;
             q.closest += v * (0.5 * (t0 + t1));
             q
-        } else if let Some(ball) = self.shape.as_ball() {
-            // The capsule of Eq. (12)'s ball: d = ‖p − s*‖ − r, s* the closest point of the
-            // centre's path [c + v t0, c + v t1].
-            let c = from_glam(self.pose.translation);
-            let (a, b) = (c + v * t0, c + v * t1);
-            // The capsule swept by the ball: the ball around the closest point of the segment.
-            ball_surface(point, &closest_on_segment(point, &a, &b), ball.radius)
         } else {
             self.swept_general(point, t0, t1)?
         };
@@ -466,6 +464,47 @@ impl Obstacle {
             distance: q.distance - grow,
             closest: q.closest - q.normal * grow,
             ..q
+        };
+        (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
+    }
+
+    /// [`Obstacle::query_swept`] of a solid ball of `radius` (the shape downcast once by the
+    /// caller: with a thousand moving balls the downcasts were a measurable share of a run).
+    fn query_swept_ball(
+        &self,
+        radius: f64,
+        point: &Vec3,
+        t0: f64,
+        t1: f64,
+        sigma: f64,
+    ) -> Option<SurfaceQuery> {
+        if !(t0.is_finite() && t1.is_finite() && sigma.is_finite()) {
+            return None;
+        }
+        let sigma = sigma.max(0.0);
+        let (t0, t1) = (t0.max(0.0), t1.max(0.0));
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        if !is_finite_vec(point) || !self.pose.is_finite() {
+            return None;
+        }
+        let c = from_glam(self.pose.translation);
+        let q = if self.velocity == Vec3::zeros() && sigma == 0.0 {
+            // Not moving: `Obstacle::query`'s ball, Eq. (12)/(13)/(19).
+            ball_surface(point, &c, radius)
+        } else {
+            if !is_finite_vec(&self.velocity) {
+                return None;
+            }
+            let (grow, v) = (sigma * t1, self.velocity);
+            // The capsule of Eq. (12)'s ball: d = ‖p − s*‖ − r, s* the closest point of the
+            // centre's path [c + v t0, c + v t1] (the ball around that point).
+            let (a, b) = (c + v * t0, c + v * t1);
+            let q = ball_surface(point, &closest_on_segment(point, &a, &b), radius);
+            SurfaceQuery {
+                distance: q.distance - grow,
+                closest: q.closest - q.normal * grow,
+                ..q
+            }
         };
         (q.distance.is_finite() && is_finite_vec(&q.normal)).then_some(q)
     }
@@ -564,6 +603,13 @@ impl Obstacle {
         sigma: f64,
         range: f64,
     ) -> Bounded {
+        if self.kind != ObstacleKind::Net
+            && let Some(ball) = self.shape.as_ball()
+        {
+            return self
+                .query_swept_ball(ball.radius, point, t0, t1, sigma)
+                .into();
+        }
         if self.kind != ObstacleKind::Net || self.shape.as_trimesh().is_none() {
             // A lower bound first: the distance to the box that holds the swept volume (the
             // shape's box swept over the window, grown by `sigma · t1`). Beyond the range, no
@@ -1455,6 +1501,43 @@ mod tests {
             within > 100 && beyond > 100,
             "{within} within, {beyond} beyond"
         );
+    }
+
+    /// A solid ball's swept query (its own path, the shape downcast once): the distance to
+    /// the capsule its centre's path sweeps, less `sigma · t1`, as parry computes it; the
+    /// ball at rest is `Obstacle::query`; the bounded query is the same query.
+    #[test]
+    fn a_balls_swept_query_is_the_capsule() {
+        let still = Obstacle::ball(Vec3::new(1.0, -2.0, 5.0), 1.3);
+        let moving = still.clone().with_velocity(Vec3::new(0.4, 0.1, -0.2));
+        for p in probe_points(200) {
+            assert_eq!(still.query_swept(&p, 1.0, 4.0, 0.0), still.query(&p));
+            for (o, sigma) in [(&moving, 0.0), (&moving, 0.05), (&still, 0.05)] {
+                let q = o.query_swept(&p, 1.0, 4.0, sigma).unwrap();
+                let c = o.pose.translation;
+                let v = to_glam(&o.velocity);
+                let capsule = parry3d_f64::shape::Capsule::new(c + v * 1.0, c + v * 4.0, 1.3);
+                let d = capsule.distance_to_point(&Pose::IDENTITY, to_glam(&p), true);
+                let expected = if capsule.contains_point(&Pose::IDENTITY, to_glam(&p)) {
+                    -capsule
+                        .project_point(&Pose::IDENTITY, to_glam(&p), false)
+                        .point
+                        .distance(to_glam(&p))
+                } else {
+                    d
+                } - sigma * 4.0;
+                assert!(
+                    (q.distance - expected).abs() < 1e-12,
+                    "{p:?}: {q:?} vs {expected}"
+                );
+                for range in [0.5, 5.0, f64::MAX] {
+                    assert_eq!(
+                        o.query_swept_within(&p, 1.0, 4.0, sigma, range),
+                        Bounded::Within(q)
+                    );
+                }
+            }
+        }
     }
 
     /// A closed mesh is signed: a point deep inside, farther than the range from every
