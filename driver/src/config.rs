@@ -11,6 +11,7 @@
 use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 
+use seaband_gnc::layout::{ParseTargetError, RerunTarget};
 use serde::Deserialize;
 
 use seaband_link::address::{AddressError, LinkAddress, parse_link_address};
@@ -557,6 +558,9 @@ fn default_link_timeout() -> f64 {
     3.0
 }
 
+/// The forms of `[log] rerun` the driver takes (of [`RerunTarget`]'s).
+pub(crate) const RERUN_FORMS: &str = "expected save=FILE, connect or connect=URL";
+
 /// `[log]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -806,14 +810,14 @@ impl DriverConfig {
                     "this seaband-driver was built without the `rerun` feature".into(),
                 ));
             }
-            let ok = r == "connect"
-                || r.starts_with("connect=")
-                || r.len() > 5 && r.starts_with("save=");
-            if !ok {
-                return Err(bad(
-                    "log.rerun",
-                    format!("`{r}`: expected save=FILE, connect or connect=URL"),
-                ));
+            // The one parser (`seaband_gnc::layout`); the driver streams or saves, it
+            // neither spawns a viewer nor takes `off` (leave the key out instead).
+            match r.parse::<RerunTarget>() {
+                Ok(RerunTarget::Save(_) | RerunTarget::Connect(_)) => {}
+                Ok(RerunTarget::Off | RerunTarget::Spawn) | Err(ParseTargetError::Unknown(_)) => {
+                    return Err(bad("log.rerun", format!("`{r}`: {RERUN_FORMS}")));
+                }
+                Err(e) => return Err(bad("log.rerun", format!("`{r}`: {e}"))),
             }
         }
         Ok(())
@@ -955,6 +959,15 @@ mod tests {
             assert!(with("connect").is_ok());
             assert!(with("spawn").is_err());
             assert!(with("save=").is_err());
+            assert!(with("off").is_err());
+            // The shared parser: an empty URL is refused here, not when connecting.
+            let e = with("connect=").unwrap_err().to_string();
+            assert!(e.contains("log.rerun") && e.contains("needs a URL"), "{e}");
+            let e = with("viewer").unwrap_err().to_string();
+            assert!(
+                e.contains("expected save=FILE, connect or connect=URL"),
+                "{e}"
+            );
         } else {
             let e = with("save=band.rrd").unwrap_err().to_string();
             assert!(e.contains("log.rerun") && e.contains("feature"), "{e}");

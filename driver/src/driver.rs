@@ -289,11 +289,19 @@ impl<N: Navigator> Driver<N> {
             .collect();
         #[cfg(feature = "rerun")]
         let live = match &cfg.log.rerun {
-            Some(target) => {
-                // A save= path is relative to the config file, like the cycle log.
-                let target = match target.strip_prefix("save=") {
-                    Some(p) => format!("save={}", cfg.resolve(std::path::Path::new(p)).display()),
-                    None => target.clone(),
+            Some(text) => {
+                use seaband_gnc::layout::RerunTarget;
+                let target = text
+                    .parse()
+                    .map_err(|e| DriverError::Live(crate::live::LiveError::Parse(e)))?;
+                let target = match target {
+                    // A save= path is relative to the config file, like the cycle log.
+                    RerunTarget::Save(p) => RerunTarget::Save(
+                        cfg.resolve(std::path::Path::new(&p))
+                            .to_string_lossy()
+                            .into_owned(),
+                    ),
+                    other => other,
                 };
                 Some(crate::live::LiveBand::open(&target, &waypoints).map_err(DriverError::Live)?)
             }

@@ -14,7 +14,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use rerun::{EntityPath, EntityPathPart, RecordingStream, RecordingStreamBuilder};
-use seaband_gnc::layout;
+use seaband_gnc::layout::{self, ParseTargetError, RerunTarget};
 
 use crate::feeds::{ObstacleTable, ShapeMsg};
 use crate::navigator::NavOutput;
@@ -35,9 +35,13 @@ fn obstacle_path(id: &str) -> EntityPath {
 /// Errors opening the stream.
 #[derive(Debug, thiserror::Error)]
 pub enum LiveError {
-    /// Not `save=FILE`, `connect` or `connect=URL`.
-    #[error("`{0}`: expected save=FILE, connect or connect=URL")]
-    Target(String),
+    /// Not `save=FILE`, `connect` or `connect=URL` (the driver neither spawns a
+    /// viewer nor takes `off`).
+    #[error("`{0}`: {forms}", forms = crate::config::RERUN_FORMS)]
+    Target(RerunTarget),
+    /// Not a Rerun target at all (the config's validation prevents this).
+    #[error("{0}")]
+    Parse(#[from] ParseTargetError),
     /// Rerun refused.
     #[error("rerun: {0}")]
     Rerun(String),
@@ -62,16 +66,15 @@ pub struct LiveBand {
 
 impl LiveBand {
     /// Opens `target` and logs the static scene (waypoints).
-    pub fn open(target: &str, waypoints: &[Vector3<f64>]) -> Result<Self, LiveError> {
+    pub fn open(target: &RerunTarget, waypoints: &[Vector3<f64>]) -> Result<Self, LiveError> {
         let builder = RecordingStreamBuilder::new("seaband-driver");
-        let rec = if let Some(path) = target.strip_prefix("save=") {
-            builder.save(path)
-        } else if target == "connect" {
-            builder.connect_grpc()
-        } else if let Some(url) = target.strip_prefix("connect=") {
-            builder.connect_grpc_opts(url.to_owned())
-        } else {
-            return Err(LiveError::Target(target.to_owned()));
+        let rec = match target {
+            RerunTarget::Save(path) => builder.save(path),
+            RerunTarget::Connect(None) => builder.connect_grpc(),
+            RerunTarget::Connect(Some(url)) => builder.connect_grpc_opts(url.clone()),
+            RerunTarget::Off | RerunTarget::Spawn => {
+                return Err(LiveError::Target(target.clone()));
+            }
         }
         .map_err(|e| LiveError::Rerun(e.to_string()))?;
         let live = Self {
@@ -199,7 +202,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("seaband-live-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("band.rrd");
-        let target = format!("save={}", file.display());
+        let target = RerunTarget::Save(file.to_string_lossy().into_owned());
         let mut live = LiveBand::open(&target, &[Vector3::new(8.0, 22.0, 3.0)]).unwrap();
         let mut table = ObstacleTable::default();
         table.apply(crate::feeds::ObstacleUpdate::Upsert(
@@ -227,8 +230,8 @@ mod tests {
         let len = std::fs::metadata(&file).unwrap().len();
         assert!(len > 100, "{len} bytes");
         assert!(matches!(
-            LiveBand::open("spawn", &[]),
-            Err(LiveError::Target(_))
+            LiveBand::open(&RerunTarget::Spawn, &[]),
+            Err(LiveError::Target(RerunTarget::Spawn))
         ));
     }
 }

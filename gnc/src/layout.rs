@@ -6,8 +6,15 @@
 //! Plain `&str` data, no Rerun: each user turns [`parts`] into its `rerun::EntityPath`
 //! (one `EntityPathPart` per part, so a user-given name with spaces or slashes stays
 //! one part). The paths are NED (x north, y east, z down) under [`WORLD`].
+//!
+//! Where a recording goes is parsed here too, once: [`RerunTarget`] (`off`, `spawn`,
+//! `connect[=URL]`, `save=FILE`) is the simulator's `--rerun` value and the driver's
+//! `[log] rerun` key.
 
 use alloc::vec::Vec;
+
+mod target;
+pub use target::{ParseTargetError, RerunTarget};
 
 /// The simulator's one timeline: simulated time (s).
 pub const SIM_TIMELINE: &str = "sim_time";

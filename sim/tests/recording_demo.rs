@@ -85,7 +85,7 @@ fn writes_a_demo_recording() {
         .to_owned()
     });
     let mut sink = RerunSink::new(
-        RerunTarget::Save(out.clone().into()),
+        RerunTarget::Save(out.clone()),
         "seaband",
         "field-virtual-obstacles (demo)",
     )

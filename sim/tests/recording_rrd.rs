@@ -180,7 +180,7 @@ fn temp_rrd(name: &str) -> PathBuf {
 /// Record the synthetic run to `path`.
 fn record(path: &Path, options: RecordingOptions) {
     let mut sink = RerunSink::with_options(
-        RerunTarget::Save(path.to_path_buf()),
+        RerunTarget::Save(path.to_string_lossy().into_owned()),
         "seaband",
         "field-virtual-obstacles",
         options,
@@ -514,7 +514,12 @@ fn off_records_nothing_and_bad_ids_are_errors() {
             .expect("off is fine")
             .is_none()
     );
-    let err = RerunSink::new(RerunTarget::Save(temp_rrd("never.rrd")), "", "x").unwrap_err();
+    let err = RerunSink::new(
+        RerunTarget::Save(temp_rrd("never.rrd").to_string_lossy().into_owned()),
+        "",
+        "x",
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("application id"), "{err}");
 }
 

@@ -58,7 +58,7 @@ mod target;
 
 pub use options::RecordingOptions;
 pub use sink::RerunSink;
-pub use target::{ParseTargetError, RerunTarget};
+pub use target::{ParseTargetError, RerunTarget, save_under};
 
 /// Why a recording could not be started.
 #[derive(Debug, thiserror::Error)]

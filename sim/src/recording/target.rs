@@ -1,113 +1,35 @@
 //! Where a recording goes: the value of the CLI's `--rerun` option.
+//!
+//! The type and its parser are `seaband_gnc::layout`'s ([`RerunTarget`],
+//! [`ParseTargetError`]), the same that read the driver's `[log] rerun`; this module adds
+//! the simulator's default file name.
 
-use std::fmt;
-use std::path::{Path, PathBuf};
-use std::str::FromStr;
+use std::path::Path;
 
-/// Where a run's Rerun recording goes (`--rerun off | spawn | connect[=URL] | save=FILE`).
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub enum RerunTarget {
-    /// No recording; [`RerunSink::new`](super::RerunSink::new) returns `None`.
-    #[default]
-    Off,
-    /// Start a Rerun viewer (the `rerun` executable on `PATH`) and stream to it.
-    Spawn,
-    /// Stream to a running viewer; `None` is Rerun's default
-    /// (`rerun+http://127.0.0.1:9876/proxy`).
-    Connect(Option<String>),
-    /// Write an `.rrd` file (its directory is created if missing).
-    Save(PathBuf),
-}
+pub use seaband_gnc::layout::{ParseTargetError, RerunTarget};
 
-impl RerunTarget {
-    /// The default of the main job: save `<runs_dir>/<world_name>.rrd`.
-    ///
-    /// Characters of `world_name` that are awkward in file names (path separators,
-    /// spaces, control characters) become `_`.
-    pub fn save_under(runs_dir: &Path, world_name: &str) -> Self {
-        let stem: String = world_name
-            .chars()
-            .map(|c| {
-                if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
-        let stem = if stem.is_empty() {
-            "run".to_owned()
-        } else {
-            stem
-        };
-        Self::Save(runs_dir.join(format!("{stem}.rrd")))
-    }
-
-    /// Whether anything is recorded.
-    pub fn is_off(&self) -> bool {
-        matches!(self, Self::Off)
-    }
-}
-
-/// Why a `--rerun` value could not be parsed.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum ParseTargetError {
-    /// Not one of the known forms.
-    #[error(
-        "unknown --rerun value `{0}`: expected `off`, `spawn`, `connect`, `connect=URL` or `save=FILE`"
-    )]
-    Unknown(String),
-    /// `connect=` without a URL.
-    #[error(
-        "`--rerun connect=` needs a URL, e.g. `connect=rerun+http://127.0.0.1:9876/proxy` (or plain `connect` for that default)"
-    )]
-    EmptyUrl,
-    /// `save=` without a file name.
-    #[error("`--rerun save=` needs a file name, e.g. `save=runs/my-run.rrd`")]
-    EmptyFile,
-}
-
-impl FromStr for RerunTarget {
-    type Err = ParseTargetError;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let s = s.trim();
-        match s {
-            "off" => return Ok(Self::Off),
-            "spawn" => return Ok(Self::Spawn),
-            "connect" => return Ok(Self::Connect(None)),
-            _ => {}
-        }
-        if let Some(url) = s.strip_prefix("connect=") {
-            let url = url.trim();
-            return if url.is_empty() {
-                Err(ParseTargetError::EmptyUrl)
+/// The default of the main job: save `<runs_dir>/<world_name>.rrd`.
+///
+/// Characters of `world_name` that are awkward in file names (path separators,
+/// spaces, control characters) become `_`; an empty name gives `run.rrd`.
+pub fn save_under(runs_dir: &Path, world_name: &str) -> RerunTarget {
+    let stem: String = world_name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
             } else {
-                Ok(Self::Connect(Some(url.to_owned())))
-            };
-        }
-        if let Some(file) = s.strip_prefix("save=") {
-            return if file.trim().is_empty() {
-                Err(ParseTargetError::EmptyFile)
-            } else {
-                Ok(Self::Save(PathBuf::from(file)))
-            };
-        }
-        Err(ParseTargetError::Unknown(s.to_owned()))
-    }
-}
-
-impl fmt::Display for RerunTarget {
-    /// The inverse of [`FromStr`]: `off`, `spawn`, `connect`, `connect=URL`, `save=FILE`.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Off => f.write_str("off"),
-            Self::Spawn => f.write_str("spawn"),
-            Self::Connect(None) => f.write_str("connect"),
-            Self::Connect(Some(url)) => write!(f, "connect={url}"),
-            Self::Save(path) => write!(f, "save={}", path.display()),
-        }
-    }
+                '_'
+            }
+        })
+        .collect();
+    let stem = if stem.is_empty() {
+        "run".to_owned()
+    } else {
+        stem
+    };
+    let file = runs_dir.join(format!("{stem}.rrd"));
+    RerunTarget::Save(file.to_string_lossy().into_owned())
 }
 
 #[cfg(test)]
@@ -115,68 +37,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parses_every_documented_form() {
-        assert_eq!("off".parse(), Ok(RerunTarget::Off));
-        assert_eq!("spawn".parse(), Ok(RerunTarget::Spawn));
-        assert_eq!("connect".parse(), Ok(RerunTarget::Connect(None)));
-        assert_eq!(
-            "connect=rerun+http://10.0.0.2:9876/proxy".parse(),
-            Ok(RerunTarget::Connect(Some(
-                "rerun+http://10.0.0.2:9876/proxy".to_owned()
-            )))
-        );
-        assert_eq!(
-            "save=runs/a b.rrd".parse(),
-            Ok(RerunTarget::Save(PathBuf::from("runs/a b.rrd")))
-        );
-    }
-
-    #[test]
-    fn rejects_malformed_values_with_a_clear_message() {
-        assert_eq!(
-            "connect=".parse::<RerunTarget>(),
-            Err(ParseTargetError::EmptyUrl)
-        );
-        assert_eq!(
-            "save=".parse::<RerunTarget>(),
-            Err(ParseTargetError::EmptyFile)
-        );
-        let err = "viewer".parse::<RerunTarget>().unwrap_err();
-        assert_eq!(err, ParseTargetError::Unknown("viewer".to_owned()));
-        let text = err.to_string();
-        for form in ["off", "spawn", "connect=URL", "save=FILE"] {
-            assert!(text.contains(form), "{text} should name {form}");
-        }
-        // Case matters, as for every other CLI value.
-        assert!("Spawn".parse::<RerunTarget>().is_err());
-    }
-
-    #[test]
-    fn display_round_trips() {
-        for t in [
-            RerunTarget::Off,
-            RerunTarget::Spawn,
-            RerunTarget::Connect(None),
-            RerunTarget::Connect(Some("rerun+http://h:1/proxy".into())),
-            RerunTarget::Save(PathBuf::from("runs/x.rrd")),
-        ] {
-            assert_eq!(t.to_string().parse::<RerunTarget>(), Ok(t));
-        }
-    }
-
-    #[test]
     fn default_save_path_is_under_runs() {
+        let save = |s: &str| RerunTarget::Save(s.to_owned());
         assert_eq!(
-            RerunTarget::save_under(Path::new("runs"), "field-virtual-obstacles"),
-            RerunTarget::Save(PathBuf::from("runs/field-virtual-obstacles.rrd"))
+            save_under(Path::new("runs"), "field-virtual-obstacles"),
+            save("runs/field-virtual-obstacles.rrd")
         );
         assert_eq!(
-            RerunTarget::save_under(Path::new("runs"), "a/b c"),
-            RerunTarget::Save(PathBuf::from("runs/a_b_c.rrd"))
+            save_under(Path::new("runs"), "a/b c"),
+            save("runs/a_b_c.rrd")
         );
-        assert_eq!(
-            RerunTarget::save_under(Path::new("runs"), ""),
-            RerunTarget::Save(PathBuf::from("runs/run.rrd"))
-        );
+        assert_eq!(save_under(Path::new("runs"), ""), save("runs/run.rrd"));
     }
 }

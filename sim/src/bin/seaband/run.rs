@@ -101,7 +101,7 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
     // Recording.
     #[cfg(feature = "rerun")]
     let target = args.rerun.clone().unwrap_or_else(|| {
-        seaband_sim::recording::RerunTarget::save_under(std::path::Path::new("runs"), &built.name)
+        seaband_sim::recording::save_under(std::path::Path::new("runs"), &built.name)
     });
     #[cfg(feature = "rerun")]
     let mut rerun_sink =
@@ -174,11 +174,9 @@ pub fn main(args: Args) -> anyhow::Result<ExitCode> {
         print!("{}", seaband_sim::report::summary(&world, &built, &out));
         #[cfg(feature = "rerun")]
         match &target {
-            seaband_sim::recording::RerunTarget::Save(p) => println!(
-                "  recording    {} (view it: `rerun {}`)",
-                p.display(),
-                p.display()
-            ),
+            seaband_sim::recording::RerunTarget::Save(p) => {
+                println!("  recording    {} (view it: `rerun {}`)", p, p)
+            }
             seaband_sim::recording::RerunTarget::Off => {}
             other => println!("  recording    streamed ({other})"),
         }

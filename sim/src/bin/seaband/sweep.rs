@@ -450,10 +450,7 @@ fn replay(a: ReplayArgs) -> anyhow::Result<ExitCode> {
 
     #[cfg(feature = "rerun")]
     let target = a.rerun.clone().unwrap_or_else(|| {
-        seaband_sim::recording::RerunTarget::save_under(
-            Path::new("runs"),
-            &spec.worlds[case.world].key,
-        )
+        seaband_sim::recording::save_under(Path::new("runs"), &spec.worlds[case.world].key)
     });
     #[cfg(feature = "rerun")]
     let mut rerun_sink =
@@ -477,11 +474,7 @@ fn replay(a: ReplayArgs) -> anyhow::Result<ExitCode> {
     );
     #[cfg(feature = "rerun")]
     if let seaband_sim::recording::RerunTarget::Save(p) = &target {
-        println!(
-            "  recording    {} (view it: `rerun {}`)",
-            p.display(),
-            p.display()
-        );
+        println!("  recording    {} (view it: `rerun {}`)", p, p);
     }
     println!("{}", if s.out.metrics.passed { "PASS" } else { "FAIL" });
     Ok(if s.out.metrics.passed {

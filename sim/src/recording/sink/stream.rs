@@ -92,6 +92,7 @@ pub(super) fn open(
             })?
         }
         RerunTarget::Save(path) => {
+            let path = std::path::Path::new(path);
             // A file is read as a whole later: batch rows into few, large
             // chunks (the viewer loads a few hundred chunks much faster than
             // thousands of small ones).
