@@ -20,7 +20,8 @@
 //!   [`Pilot`], once: the heading hold ([`HEADING_HOLD_HORIZONTAL_M`]), where ν̇ comes from
 //!   (the vehicle's own velocity estimates), what a controller fault gives (zero force).
 //! * [`ObstacleMirror`]: tracked obstacles kept as the planner's `ObstacleSet` under stable
-//!   ids, incrementally (the driver's obstacle table goes through it).
+//!   ids, incrementally (the driver's obstacle table and the simulator's world obstacles go
+//!   through it).
 //! * [`faults`]: failed thrusters (issue 16 §2): [`Pilot::set_thruster_health`] /
 //!   [`Pilot::mark_thrusters_failed`] → allocation over the working thrusters
 //!   ([`Pilot::allocate`]), the τ envelope ([`Pilot::envelope`]) and the guidance's `U_max`

@@ -10,13 +10,16 @@
 //! is the caller's (it knows its clock), by leaving them out.
 
 use alloc::collections::BTreeMap;
+use alloc::sync::Arc;
 use alloc::vec::Vec;
 
 use nalgebra::{Rotation3, Vector3};
-use seaband_planner::{Obstacle, ObstacleId, ObstacleSet, Vec3};
+use seaband_planner::{
+    Obstacle, ObstacleId, ObstacleKind, ObstacleSet, SharedShape, Vec3, pose_from_translation_yaw,
+};
 
 /// A tracked obstacle's shape, in its own frame (yaw about the world `z`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Clone)]
 pub enum TrackedShape {
     /// A ball of `radius` (m).
     Ball {
@@ -38,10 +41,56 @@ pub enum TrackedShape {
         /// Second end (m).
         b: [f64; 3],
     },
+    /// Any rigid planner shape (a simulator's world obstacle: rounded box, convex hull,
+    /// mesh), posed at the position and yaw. Two are the same shape when they share the
+    /// allocation (`Arc::ptr_eq`), as a world's obstacle does from step to step.
+    Rigid(SharedShape),
+}
+
+impl PartialEq for TrackedShape {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Self::Ball { radius: r1 }, Self::Ball { radius: r2 }) => r1 == r2,
+            (Self::Cuboid { half_extents: h1 }, Self::Cuboid { half_extents: h2 }) => h1 == h2,
+            (
+                Self::Capsule {
+                    radius: r1,
+                    a: a1,
+                    b: b1,
+                },
+                Self::Capsule {
+                    radius: r2,
+                    a: a2,
+                    b: b2,
+                },
+            ) => r1 == r2 && a1 == a2 && b1 == b2,
+            (Self::Rigid(s1), Self::Rigid(s2)) => Arc::ptr_eq(&s1.0, &s2.0),
+            _ => false,
+        }
+    }
+}
+
+impl core::fmt::Debug for TrackedShape {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Ball { radius } => f.debug_struct("Ball").field("radius", radius).finish(),
+            Self::Cuboid { half_extents } => f
+                .debug_struct("Cuboid")
+                .field("half_extents", half_extents)
+                .finish(),
+            Self::Capsule { radius, a, b } => f
+                .debug_struct("Capsule")
+                .field("radius", radius)
+                .field("a", a)
+                .field("b", b)
+                .finish(),
+            Self::Rigid(s) => f.debug_tuple("Rigid").field(&s.shape_type()).finish(),
+        }
+    }
 }
 
 /// One tracked obstacle as last seen.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Track {
     /// Shape.
     pub shape: TrackedShape,
@@ -57,19 +106,25 @@ impl Track {
     /// The planner obstacle of this track.
     pub fn obstacle(&self) -> Obstacle {
         let p = self.position;
-        let ob = match self.shape {
-            TrackedShape::Ball { radius } => Obstacle::ball(p, radius),
+        let ob = match &self.shape {
+            TrackedShape::Ball { radius } => Obstacle::ball(p, *radius),
             TrackedShape::Cuboid { half_extents } => {
-                Obstacle::cuboid(p, Vector3::from(half_extents), self.yaw)
+                Obstacle::cuboid(p, Vector3::from(*half_extents), self.yaw)
             }
             TrackedShape::Capsule { radius, a, b } => {
                 let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), self.yaw);
                 Obstacle::capsule(
-                    p + rot * Vector3::from(a),
-                    p + rot * Vector3::from(b),
-                    radius,
+                    p + rot * Vector3::from(*a),
+                    p + rot * Vector3::from(*b),
+                    *radius,
                 )
             }
+            TrackedShape::Rigid(shape) => Obstacle {
+                shape: shape.clone(),
+                pose: pose_from_translation_yaw(p, self.yaw),
+                velocity: Vec3::zeros(),
+                kind: ObstacleKind::Solid,
+            },
         };
         ob.with_velocity(self.velocity)
     }
@@ -107,8 +162,15 @@ impl<K: Ord + Clone> ObstacleMirror<K> {
         self.ids.get(key).map(|(id, _)| *id)
     }
 
+    /// The planner's obstacles, to add obstacles the mirror does not track (a world's
+    /// static geometry, net pens) or reshape them. The mirror only ever touches the ids it
+    /// inserted itself; leave those to it.
+    pub fn set_mut(&mut self) -> &mut ObstacleSet {
+        &mut self.set
+    }
+
     /// Makes the set mirror `tracks` (every track known now, by key; a key given twice keeps
-    /// its last track).
+    /// its last track): a key that is gone is removed, the others [`update`](Self::update)d.
     pub fn sync<'a, I>(&mut self, tracks: I)
     where
         I: IntoIterator<Item = (&'a K, &'a Track)>,
@@ -122,39 +184,59 @@ impl<K: Ord + Clone> ObstacleMirror<K> {
             .cloned()
             .collect();
         for k in gone {
-            if let Some((id, _)) = self.ids.remove(&k) {
-                self.set.remove(id);
-            }
+            self.remove(&k);
         }
         for (key, t) in now {
-            match self.ids.get_mut(key) {
-                Some((id, known)) => {
-                    if known == t {
-                        continue;
-                    }
-                    let movable = matches!(
-                        t.shape,
-                        TrackedShape::Ball { .. } | TrackedShape::Cuboid { .. }
-                    );
-                    if known.shape == t.shape
-                        && movable
-                        && self
-                            .set
-                            .set_translation_yaw(*id, t.position, t.yaw, t.velocity)
-                            .is_ok()
-                    {
-                        *known = *t;
-                        continue;
-                    }
-                    self.set.remove(*id);
-                    *id = self.set.insert(t.obstacle());
-                    *known = *t;
+            self.update(key, t);
+        }
+    }
+
+    /// One track seen now; every other key stays as last seen (zero-order hold). A new key
+    /// is inserted; a rigid shape (ball, cuboid, [`TrackedShape::Rigid`]) that moved is
+    /// moved in place with `ObstacleSet::set_translation_yaw` (an incremental BVH update,
+    /// the same `ObstacleId`, so the band's per-obstacle memory stays); a reshaped obstacle
+    /// or a moved capsule is re-inserted. An unchanged track costs nothing.
+    pub fn update(&mut self, key: &K, t: &Track) {
+        match self.ids.get_mut(key) {
+            Some((id, known)) => {
+                if known == t {
+                    return;
                 }
-                None => {
-                    let id = self.set.insert(t.obstacle());
-                    self.ids.insert(key.clone(), (id, *t));
+                let movable = matches!(
+                    t.shape,
+                    TrackedShape::Ball { .. }
+                        | TrackedShape::Cuboid { .. }
+                        | TrackedShape::Rigid(_)
+                );
+                if known.shape == t.shape
+                    && movable
+                    && self
+                        .set
+                        .set_translation_yaw(*id, t.position, t.yaw, t.velocity)
+                        .is_ok()
+                {
+                    *known = t.clone();
+                    return;
                 }
+                self.set.remove(*id);
+                *id = self.set.insert(t.obstacle());
+                *known = t.clone();
             }
+            None => {
+                let id = self.set.insert(t.obstacle());
+                self.ids.insert(key.clone(), (id, t.clone()));
+            }
+        }
+    }
+
+    /// Removes `key`'s obstacle (a track that expired); `false` if it was not mirrored.
+    pub fn remove(&mut self, key: &K) -> bool {
+        match self.ids.remove(key) {
+            Some((id, _)) => {
+                self.set.remove(id);
+                true
+            }
+            None => false,
         }
     }
 }
@@ -205,5 +287,44 @@ mod tests {
         assert_eq!(m.id(&1), None);
         m.sync(core::iter::empty());
         assert!(m.set().is_empty());
+    }
+
+    #[test]
+    fn rigid_shapes_move_in_place_and_update_holds_the_others() {
+        let shape = SharedShape::round_cuboid(1.0, 1.0, 1.0, 0.5);
+        let rigid = |y: f64| Track {
+            shape: TrackedShape::Rigid(shape.clone()),
+            position: Vec3::new(8.0, y, 2.0),
+            yaw: 0.3,
+            velocity: Vec3::new(0.0, 0.5, 0.0),
+        };
+        let mut m = ObstacleMirror::<usize>::new();
+        // An obstacle the mirror does not track, beside the tracked ones.
+        let net = m
+            .set_mut()
+            .insert(Obstacle::ball(Vec3::new(0.0, 0.0, 0.0), 1.0));
+        m.update(&0, &rigid(19.0));
+        m.update(&1, &ball(30.0));
+        let id = m.id(&0).unwrap();
+        assert_eq!(m.set().len(), 3);
+        // Moved: the same id; the pose is the track's.
+        m.update(&0, &rigid(21.0));
+        assert_eq!(m.id(&0), Some(id));
+        let ob = m.set().get(id).unwrap();
+        let pose = pose_from_translation_yaw(Vec3::new(8.0, 21.0, 2.0), 0.3);
+        assert_eq!(ob.pose, pose);
+        assert_eq!(ob.velocity, Vec3::new(0.0, 0.5, 0.0));
+        // Another shape (not the same allocation): re-inserted.
+        let other = Track {
+            shape: TrackedShape::Rigid(SharedShape::ball(1.0)),
+            ..rigid(21.0)
+        };
+        m.update(&0, &other);
+        assert_ne!(m.id(&0), Some(id));
+        // Key 1 was held; removing a key leaves the untracked obstacle alone.
+        assert!(m.remove(&1));
+        assert!(!m.remove(&1));
+        assert!(m.set().get(net).is_some());
+        assert_eq!(m.set().len(), 2);
     }
 }

@@ -181,6 +181,12 @@ impl Motion {
         }
     }
 
+    /// Where the obstacle is written in the world file: its `position` and `yaw_deg` (rad),
+    /// at rest (keyframes may start elsewhere).
+    pub fn start(&self) -> ([f64; 3], f64) {
+        (self.start, self.yaw0)
+    }
+
     /// Placement at time `t` (s). For the vessel, the state reached by [`Self::advance`].
     pub fn at(&self, t: f64) -> Placement {
         let still = |p: [f64; 3]| Placement {

@@ -12,7 +12,9 @@ use std::time::Instant;
 use nalgebra::{Vector3, Vector4};
 use rapier3d_f64::prelude::{ColliderHandle, RigidBodyHandle};
 use seaband_autopilot::{Ekf, EkfState, Measurements, ThrusterHealth, Vector12, wrap_angle};
-use seaband_gnc::{NavState, Pilot, PilotStatus, Plan, Target};
+use seaband_gnc::{
+    NavState, ObstacleMirror, Pilot, PilotStatus, Plan, Target, Track, TrackedShape,
+};
 use seaband_planner::{
     Obstacle, ObstacleId, ObstacleSet, Seafloor, Vec3, pose_from_translation_yaw,
 };
@@ -35,12 +37,12 @@ use crate::sensors::{ObstacleTracker, ObstacleTrackerConfig, SensorSuite, TruthS
 use crate::telemetry::{Event, EventLevel, TelemetrySink};
 use crate::thrusters::ThrusterSystem;
 
-/// An obstacle in a run: its Rapier body, its planner id (none while a tracker has not
-/// seen it, or when the planner does not see it), its tracker, motion and pose now.
+/// An obstacle in a run: its Rapier body, its tracker, motion and pose now. The planner's
+/// view of it is the run's [`ObstacleMirror`] entry under its index (none while a tracker
+/// has not seen it, or when the planner does not see it).
 pub(super) struct SimObstacle {
     pub(super) name: String,
     pub(super) body: Option<RigidBodyHandle>,
-    pub(super) planner_id: Option<ObstacleId>,
     pub(super) tracker: Option<ObstacleTracker>,
     pub(super) motion: crate::motion::Motion,
     pub(super) shape: seaband_planner::SharedShape,
@@ -142,7 +144,9 @@ pub struct SimRun<'w, 'a> {
     dt: f64,
     physics: PhysicsWorld,
     vid: VehicleId,
-    planner_obstacles: ObstacleSet,
+    /// The planner's obstacles: the world's obstacles by index (tracked and moving ones
+    /// moved in place), the net pens added beside them.
+    mirror: ObstacleMirror<usize>,
     /// What the pilot is given with the planner off.
     no_obstacles: ObstacleSet,
     obstacles: Vec<SimObstacle>,
@@ -177,11 +181,11 @@ impl<'w, 'a> SimRun<'w, 'a> {
         let seed = options.seed.unwrap_or(built.seed);
         let dt = built.physics_dt;
         let (mut physics, vid) = physics_of(built, seed)?;
-        let mut planner_obstacles = ObstacleSet::new();
-        let obstacles = obstacles_of(built, seed, &mut physics, &mut planner_obstacles)?;
-        let mut nets = nets_of(built, &mut physics, &mut planner_obstacles)?;
+        let mut mirror = ObstacleMirror::new();
+        let obstacles = obstacles_of(built, seed, &mut physics, &mut mirror)?;
+        let mut nets = nets_of(built, &mut physics, mirror.set_mut())?;
         let models = nominal_models(built)?;
-        let pilot = pilot_of(built, &models.controller, &planner_obstacles)?;
+        let pilot = pilot_of(built, &models.controller, mirror.set())?;
         let mut thrusters = ThrusterSystem::new(&built.vehicle)
             .map_err(|e| setup("the thrusters")(e.to_string()))?;
         thrusters.set_fault_tolerant(built.fault_tolerant_allocation);
@@ -208,7 +212,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
             dt,
             physics,
             vid,
-            planner_obstacles,
+            mirror,
             no_obstacles: ObstacleSet::new(),
             obstacles,
             nets,
@@ -399,7 +403,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
             // Band update, fallback (issue 13; only with the planner on) and guidance.
             let plan = if self.built.planner_enabled {
                 self.pilot
-                    .plan(gdt, &nav, &self.planner_obstacles, &self.built.seafloor)
+                    .plan(gdt, &nav, self.mirror.set(), &self.built.seafloor)
             } else {
                 self.pilot
                     .plan(gdt, &nav, &self.no_obstacles, &Seafloor::None)
@@ -487,44 +491,28 @@ impl<'w, 'a> SimRun<'w, 'a> {
         }
     }
 
-    /// Obstacles as the planner sees them: tracked ones where their tracker puts them
-    /// (inserted at the first fix), moving ones where they are.
+    /// Obstacles as the planner sees them, through the mirror: tracked ones where their
+    /// tracker puts them (inserted at the first fix, held between fixes), moving ones
+    /// where they are.
     fn mirror_obstacles(&mut self, t: f64) {
-        for o in &mut self.obstacles {
+        for (i, o) in self.obstacles.iter_mut().enumerate() {
             let p = o.placement;
+            let track = |position: Vec3, velocity: Vec3| Track {
+                shape: TrackedShape::Rigid(o.planner_shape.clone()),
+                position,
+                yaw: p.yaw,
+                velocity,
+            };
             if let Some(tr) = &mut o.tracker {
-                tr.update(
-                    t,
-                    &Vector3::new(p.position[0], p.position[1], p.position[2]),
-                );
+                tr.update(t, &v3(p.position));
                 // The tracker's constant-velocity filter (issue 12 §2): position
                 // predicted from the last fix, and the velocity for the band.
-                match (tr.estimate(t), o.planner_id) {
-                    (Some(e), None) => {
-                        let ob = Obstacle {
-                            shape: o.planner_shape.clone(),
-                            pose: pose_from_translation_yaw(e.position, p.yaw),
-                            velocity: e.velocity,
-                            kind: seaband_planner::ObstacleKind::Solid,
-                        };
-                        o.planner_id = Some(self.planner_obstacles.insert(ob));
-                    }
-                    (Some(e), Some(id)) => {
-                        let _ = self
-                            .planner_obstacles
-                            .set_translation_yaw(id, e.position, p.yaw, e.velocity);
-                    }
-                    _ => {}
+                if let Some(e) = tr.estimate(t) {
+                    self.mirror.update(&i, &track(e.position, e.velocity));
                 }
-            } else if let Some(id) = o.planner_id
-                && !o.motion.is_static()
-            {
-                let _ = self.planner_obstacles.set_translation_yaw(
-                    id,
-                    v3(p.position),
-                    p.yaw,
-                    v3(p.velocity),
-                );
+            } else if self.mirror.id(&i).is_some() && !o.motion.is_static() {
+                self.mirror
+                    .update(&i, &track(v3(p.position), v3(p.velocity)));
             }
         }
     }
@@ -766,7 +754,7 @@ impl<'w, 'a> SimRun<'w, 'a> {
                 }
                 // The planner's net is replaced in place: its id, and the band's memory
                 // of its free side, stay (issue 10 §1.3).
-                let planner = net.id.map(|id| (&mut self.planner_obstacles, id));
+                let planner = net.id.map(|id| (self.mirror.set_mut(), id));
                 pen.follow_water(
                     &mut self.physics,
                     net.collider,
@@ -876,10 +864,10 @@ fn obstacles_of(
     built: &BuiltWorld,
     seed: u64,
     physics: &mut PhysicsWorld,
-    planner_obstacles: &mut ObstacleSet,
+    mirror: &mut ObstacleMirror<usize>,
 ) -> Result<Vec<SimObstacle>, RunError> {
     let mut obstacles = Vec::with_capacity(built.obstacles.len());
-    for o in &built.obstacles {
+    for (i, o) in built.obstacles.iter().enumerate() {
         let kind = if o.motion.is_static() {
             BodyKind::Fixed
         } else {
@@ -889,8 +877,16 @@ fn obstacles_of(
             .add_body(&o.name, o.obstacle.shape.clone(), o.obstacle.pose, kind)
             .map_err(|e| RunError::Physics(e.to_string()))?;
         let uses_tracker = built.track_obstacles_by_usbl && o.tracked;
-        let planner_id = (o.avoid && built.planner_enabled && !uses_tracker)
-            .then(|| planner_obstacles.insert(o.planner_obstacle.clone()));
+        if o.avoid && built.planner_enabled && !uses_tracker {
+            let (position, yaw) = o.motion.start();
+            let track = Track {
+                shape: TrackedShape::Rigid(o.planner_obstacle.shape.clone()),
+                position: v3(position),
+                yaw,
+                velocity: o.planner_obstacle.velocity,
+            };
+            mirror.update(&i, &track);
+        }
         let tracker = if uses_tracker && o.avoid && built.planner_enabled {
             Some(
                 ObstacleTracker::new(&ObstacleTrackerConfig::default(), seed, &o.name)
@@ -902,7 +898,6 @@ fn obstacles_of(
         obstacles.push(SimObstacle {
             name: o.name.clone(),
             body: Some(body),
-            planner_id,
             tracker,
             motion: o.motion.clone(),
             shape: o.obstacle.shape.clone(),
