@@ -49,8 +49,18 @@ pub enum SeafloorError {
     /// A depth that is not finite.
     #[error("height grid depth at index {index} is not finite")]
     NotFinite {
-        /// Index into `depths`.
+        /// Index into `depths` (`j·nx + i`).
         index: usize,
+    },
+    /// Rows of different lengths ([`HeightGrid::from_rows`]).
+    #[error("row {row} has {len} depths, the first has {expected}")]
+    Ragged {
+        /// The first row whose length differs from the first row's.
+        row: usize,
+        /// Its length.
+        len: usize,
+        /// The first row's length.
+        expected: usize,
     },
 }
 
@@ -91,6 +101,33 @@ impl HeightGrid {
             ny,
             depths,
         })
+    }
+
+    /// A grid from rows along `x`: `rows[i][j]` is the depth \[m\] at
+    /// `(x0 + i·dx, y0 + j·dy)` (a world file's `depths_m`, one row per `x`), transposed into
+    /// the planner's convention. The one validation of a grid: every check of
+    /// [`HeightGrid::new`], and rows of one length ([`SeafloorError::Ragged`]).
+    pub fn from_rows(
+        origin: (f64, f64),
+        spacing: (f64, f64),
+        rows: &[Vec<f64>],
+    ) -> Result<Self, SeafloorError> {
+        let nx = rows.len();
+        let ny = rows.first().map_or(0, Vec::len);
+        if let Some((row, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != ny) {
+            return Err(SeafloorError::Ragged {
+                row,
+                len: r.len(),
+                expected: ny,
+            });
+        }
+        let mut depths = alloc::vec![0.0; nx * ny];
+        for (i, row) in rows.iter().enumerate() {
+            for (j, d) in row.iter().enumerate() {
+                depths[j * nx + i] = *d;
+            }
+        }
+        Self::new(origin, spacing, nx, ny, depths)
     }
 
     /// Nodes along x and y.
@@ -336,6 +373,36 @@ mod tests {
     #[test]
     fn rejects_bad_grids() {
         assert!(HeightGrid::new((0.0, 0.0), (1.0, 1.0), 1, 2, vec![1.0, 2.0]).is_err());
+        // Rows along x, transposed; ragged rows and the checks of `new`.
+        let g = HeightGrid::from_rows(
+            (1.0, 2.0),
+            (2.0, 5.0),
+            &[vec![3.0, 4.0, 5.0], vec![6.0, 7.0, 8.0]],
+        )
+        .unwrap();
+        assert_eq!(g.dims(), (2, 3));
+        assert_eq!(g.depths(), &[3.0, 6.0, 4.0, 7.0, 5.0, 8.0]);
+        assert_eq!(g.depth_at(3.0, 7.0), 7.0);
+        assert_eq!(
+            HeightGrid::from_rows((0.0, 0.0), (1.0, 1.0), &[vec![1.0, 2.0], vec![1.0]]),
+            Err(SeafloorError::Ragged {
+                row: 1,
+                len: 1,
+                expected: 2
+            })
+        );
+        assert_eq!(
+            HeightGrid::from_rows((0.0, 0.0), (1.0, -1.0), &[vec![1.0; 2], vec![1.0; 2]]),
+            Err(SeafloorError::BadSpacing)
+        );
+        assert!(matches!(
+            HeightGrid::from_rows((0.0, 0.0), (1.0, 1.0), &[vec![1.0; 2]]),
+            Err(SeafloorError::BadShape { .. })
+        ));
+        assert_eq!(
+            HeightGrid::from_rows((0.0, 0.0), (1.0, 1.0), &[vec![1.0; 2], vec![1.0, f64::NAN]]),
+            Err(SeafloorError::NotFinite { index: 3 })
+        );
         assert!(HeightGrid::new((0.0, 0.0), (0.0, 1.0), 2, 2, vec![1.0; 4]).is_err());
         assert!(
             HeightGrid::new((0.0, 0.0), (1.0, 1.0), 2, 2, vec![1.0, f64::NAN, 1.0, 1.0]).is_err()

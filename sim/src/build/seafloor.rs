@@ -39,26 +39,10 @@ pub(super) fn seafloor(s: &SeafloorSection) -> Result<Seafloor, String> {
         (None, Some(rows), None, Some(o), _, Some(c)) => (o, c, rows.clone()),
         _ => return Err("incomplete seafloor".into()),
     };
-    let nrows = rows.len();
-    let ncols = rows.first().map_or(0, Vec::len);
-    if rows.iter().flatten().any(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err("seafloor depths must be positive (m below the surface)".into());
-    }
-    // Planner grid: depths[j * nx + i] with i along x.
-    let mut depths = vec![0.0; nrows * ncols];
-    for (i, row) in rows.iter().enumerate() {
-        for (j, d) in row.iter().enumerate() {
-            depths[j * nrows + i] = *d;
-        }
-    }
-    let grid = HeightGrid::new(
-        (origin[0], origin[1]),
-        (cell[0], cell[1]),
-        nrows,
-        ncols,
-        depths,
-    )
-    .map_err(|e| e.to_string())?;
+    // The planner's one grid validation (the world file's positive depths are checked
+    // with the file, by `seaband_scenario`).
+    let grid = HeightGrid::from_rows((origin[0], origin[1]), (cell[0], cell[1]), &rows)
+        .map_err(|e| e.to_string())?;
     Ok(Seafloor::Heightfield(grid))
 }
 
