@@ -194,6 +194,49 @@ waypoints = [[5, 0, 2]]
     /// Sizes the builder allocates from are bounded: a mistyped `laps` or net resolution is
     /// a located error, not gigabytes (found by the 10⁶-input fuzz campaign of
     /// sim/tests/fuzz_inputs.rs, which `laps = 300000000` drove out of memory).
+    /// The grid is validated by the planner's `HeightGrid::from_rows`, its error placed
+    /// at the field.
+    #[test]
+    fn a_bad_seafloor_grid_is_located() {
+        let with = |floor: &str| {
+            let text = format!("{MINIMAL}\n[environment]\nseafloor = {floor}\n");
+            let line = text
+                .lines()
+                .position(|l| l.starts_with("seafloor"))
+                .unwrap()
+                + 1;
+            (parse(&text), line)
+        };
+        let (r, line) = with("{ origin = [0, 0], cell_m = [1, 1], depths_m = [[10, 10], [10]] }");
+        let err = r.unwrap_err();
+        let d = &err.diagnostics()[0];
+        assert_eq!(d.field, "environment.seafloor.depths_m[1]", "{err}");
+        assert_eq!(d.line, line, "{err}");
+        assert!(
+            d.message.contains("row 1 has 1 depths, the first has 2"),
+            "{err}"
+        );
+        let (r, _) = with("{ origin = [0, 0], cell_m = [1, -1], depths_m = [[10, 10], [10, 10]] }");
+        let err = r.unwrap_err();
+        assert_eq!(
+            err.diagnostics()[0].field,
+            "environment.seafloor.cell_m",
+            "{err}"
+        );
+        let (r, _) = with("{ origin = [0, 0], cell_m = [1, 1], depths_m = [[10, 10, 10]] }");
+        let err = r.unwrap_err();
+        assert!(err.to_string().contains("at least 2 × 2"), "{err}");
+        let (r, _) = with("{ origin = [0, 0], cell_m = [1, 1], depths_m = [[10, 10], [10, -1]] }");
+        let err = r.unwrap_err();
+        assert_eq!(
+            err.diagnostics()[0].field,
+            "environment.seafloor.depths_m[1]",
+            "{err}"
+        );
+        let (r, _) = with("{ origin = [0, 0], cell_m = [1, 1], depths_m = [[10, 10], [10, 12]] }");
+        assert!(r.is_ok(), "{:?}", r.err());
+    }
+
     #[test]
     fn allocation_sizes_are_bounded() {
         let text = MINIMAL.replace("[mission]\n", "[mission]\nlaps = 300000000\n");

@@ -592,45 +592,63 @@ fn check_seafloor(c: &mut Checker<'_>, sf: &SeafloorSection) {
                     "origin = [x0, y0], cell_m = [dx, dy]",
                 );
             }
-            if let Some(cell) = sf.cell_m
-                && !(cell[0] > 0.0 && cell[1] > 0.0)
-            {
-                c.error(
-                    "environment.seafloor.cell_m",
-                    "cell sizes must be positive",
-                    "",
-                );
-            }
-            let ncols = rows.first().map_or(0, Vec::len);
-            if rows.len() < 2 || ncols < 2 {
-                c.error(
-                    "environment.seafloor.depths_m",
-                    "a grid needs at least 2 × 2 depths",
-                    "",
-                );
-            }
-            for (i, r) in rows.iter().enumerate() {
-                if r.len() != ncols {
-                    c.error(
-                        &format!("environment.seafloor.depths_m[{i}]"),
-                        format!("row {i} has {} depths, the first has {ncols}", r.len()),
-                        "every row must have the same length",
-                    );
-                }
-                if r.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-                    c.error(
-                        &format!("environment.seafloor.depths_m[{i}]"),
-                        "depths must be finite and positive (m, below the surface)",
-                        "",
-                    );
-                }
-            }
+            check_grid(c, sf, rows);
         }
         _ => c.error(
             "environment.seafloor",
             "give either `depth_m` (flat), `depth_m` + `slope` (plane), or `depths_m` (grid)",
             "e.g. seafloor = { depth_m = 30 }",
         ),
+    }
+}
+
+/// A grid seafloor: the planner's `HeightGrid::from_rows` is the one validation of the
+/// grid (shape, spacing, finite depths); its error becomes the field's diagnostic. Positive
+/// depths (a floor below the surface) are the world format's own rule.
+fn check_grid(c: &mut Checker<'_>, sf: &SeafloorSection, rows: &[Vec<f64>]) {
+    use seaband_planner::{HeightGrid, SeafloorError};
+    let origin = sf.origin.unwrap_or([0.0; 2]);
+    let cell = sf.cell_m.unwrap_or([1.0; 2]);
+    let row_field = |i: usize| format!("environment.seafloor.depths_m[{i}]");
+    match HeightGrid::from_rows((origin[0], origin[1]), (cell[0], cell[1]), rows) {
+        Ok(_) => {}
+        Err(SeafloorError::BadShape { .. }) => c.error(
+            "environment.seafloor.depths_m",
+            "a grid needs at least 2 × 2 depths",
+            "",
+        ),
+        Err(e @ SeafloorError::Ragged { row, .. }) => c.error(
+            &row_field(row),
+            e.to_string(),
+            "every row must have the same length",
+        ),
+        Err(SeafloorError::BadSpacing) => {
+            let field = if cell.iter().all(|d| d.is_finite() && *d > 0.0) {
+                "environment.seafloor.origin"
+            } else {
+                "environment.seafloor.cell_m"
+            };
+            c.error(
+                field,
+                "cell sizes must be positive and the origin finite",
+                "",
+            );
+        }
+        Err(SeafloorError::NotFinite { index }) => c.error(
+            &row_field(index % rows.len().max(1)),
+            "depths must be finite and positive (m, below the surface)",
+            "",
+        ),
+    }
+    if let Some(i) = rows
+        .iter()
+        .position(|r| r.iter().any(|d| d.is_finite() && *d <= 0.0))
+    {
+        c.error(
+            &row_field(i),
+            "depths must be finite and positive (m, below the surface)",
+            "",
+        );
     }
 }
 
