@@ -14,8 +14,9 @@ pub enum Severity {
     Error,
 }
 
-/// One finding about a world file.
-#[derive(Debug, Clone, PartialEq)]
+/// One finding about a world file (or a sweep spec: `seaband_sweep::SpecDiagnostic` is this
+/// type).
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Diagnostic {
     /// Error or warning.
     pub severity: Severity,

@@ -2,84 +2,39 @@
 //!
 //! Rendered like the world files' diagnostics (`error: FILE:LINE:COL: `field`: message`,
 //! the offending line with a caret, then `= help:`): the rendering is
-//! `seaband_scenario::Diagnostic`'s, one copy for both.
+//! `seaband_scenario::Diagnostic`'s, and so is the type ([`SpecDiagnostic`] is an alias).
 
 use std::fmt;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use seaband_scenario::{Diagnostic, Severity};
 
-/// One error in a spec (or in a world it names).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SpecDiagnostic {
-    /// The file.
-    pub file: PathBuf,
-    /// 1-based line (0 when unknown).
-    pub line: usize,
-    /// 1-based column (0 when unknown).
-    pub column: usize,
-    /// The spec field, e.g. `axis[1].path` (empty when unknown).
-    pub field: String,
-    /// What is wrong.
-    pub message: String,
-    /// What would be valid.
-    pub help: Option<String>,
-    /// The offending line of the file.
-    pub source_line: String,
-}
+/// One error in a spec (or in a world it names): the world files' own
+/// [`Diagnostic`](seaband_scenario::Diagnostic), of severity `Error`. One diagnostic type
+/// for worlds and sweeps; the name stays for the sweep's users.
+pub type SpecDiagnostic = Diagnostic;
 
-impl SpecDiagnostic {
-    /// An error at byte span `span` of `text` (unlocated when `None`).
-    pub fn at(
-        file: &Path,
-        text: &str,
-        span: Option<Range<usize>>,
-        field: impl Into<String>,
-        message: impl Into<String>,
-        help: Option<String>,
-    ) -> Self {
-        let (line, column, source_line) = match span {
-            Some(s) => {
-                let (line, column) = line_col(text, s.start);
-                let source_line = text.lines().nth(line - 1).unwrap_or("").to_string();
-                (line, column, source_line)
-            }
-            None => (0, 0, String::new()),
-        };
-        Self {
-            file: file.to_path_buf(),
-            line,
-            column,
-            field: field.into(),
-            message: message.into(),
+/// An error at byte span `span` of `text` (unlocated when `None`) about spec field `field`
+/// (empty when unknown): [`Diagnostic::at_offset`] at the span's start, with the field.
+pub fn spec_error(
+    file: &Path,
+    text: &str,
+    span: Option<Range<usize>>,
+    field: impl Into<String>,
+    message: impl Into<String>,
+    help: Option<String>,
+) -> SpecDiagnostic {
+    Diagnostic {
+        field: field.into(),
+        ..Diagnostic::at_offset(
+            Severity::Error,
+            file,
+            text,
+            span.map(|s| s.start),
+            message,
             help,
-            source_line,
-        }
-    }
-}
-
-/// Line and column (1-based, columns in characters) of byte `offset` of `text`
-/// (`seaband_scenario::line_col`, the world files' own).
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let lc = seaband_scenario::line_col(text, offset);
-    (lc.line, lc.column)
-}
-
-impl fmt::Display for SpecDiagnostic {
-    /// The world files' rendering (`seaband_scenario::Diagnostic`), as an error.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let d = Diagnostic {
-            severity: Severity::Error,
-            file: self.file.clone(),
-            line: self.line,
-            column: self.column,
-            field: self.field.clone(),
-            message: self.message.clone(),
-            help: self.help.clone(),
-            source_line: self.source_line.clone(),
-        };
-        write!(f, "{d}")
+        )
     }
 }
 
@@ -110,7 +65,7 @@ mod tests {
     #[test]
     fn renders_place_line_and_caret() {
         let text = "[sweep]\nseeds = -1\n";
-        let d = SpecDiagnostic::at(
+        let d = spec_error(
             Path::new("s.toml"),
             text,
             Some(16..18),
@@ -119,6 +74,8 @@ mod tests {
             Some("e.g. seeds = 20".into()),
         );
         assert_eq!((d.line, d.column), (2, 9));
+        assert_eq!(d.severity, Severity::Error);
+        assert_eq!(d.source_line, "seeds = -1");
         let s = d.to_string();
         assert!(
             s.starts_with("error: s.toml:2:9: `sweep.seeds`: must be at least 1\n"),

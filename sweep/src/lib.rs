@@ -69,7 +69,7 @@ pub mod table;
 use std::path::PathBuf;
 
 pub use case::Case;
-pub use diagnostic::{SpecDiagnostic, SpecErrors};
+pub use diagnostic::{SpecDiagnostic, SpecErrors, spec_error};
 pub use hash::SpecHash;
 pub use merge::{Merged, merge_dir};
 pub use metric::{CaseMetrics, Metric};

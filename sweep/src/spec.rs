@@ -42,7 +42,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
-use crate::diagnostic::{SpecDiagnostic, SpecErrors};
+use crate::diagnostic::{SpecDiagnostic, SpecErrors, spec_error};
 use crate::hash::{SpecHash, spec_hash};
 use crate::metric::Metric;
 use crate::path::{FieldPath, PathError};
@@ -238,7 +238,7 @@ impl Spec {
     pub fn parse(text: &str, path: &Path) -> Result<Spec, SweepError> {
         let mut errs: Vec<SpecDiagnostic> = Vec::new();
         let at = |span: Option<Range<usize>>, field: &str, msg: String, help: Option<&str>| {
-            SpecDiagnostic::at(path, text, span, field, msg, help.map(str::to_string))
+            spec_error(path, text, span, field, msg, help.map(str::to_string))
         };
         let file: SpecFile = toml::from_str(text).map_err(|e| {
             SweepError::Spec(SpecErrors(vec![at(
@@ -299,7 +299,7 @@ impl Spec {
                     });
                     world_bytes.push(bytes);
                 }
-                Err(e) => errs.push(SpecDiagnostic::at(
+                Err(e) => errs.push(spec_error(
                     &wpath,
                     &wtext,
                     e.span(),
@@ -663,7 +663,7 @@ impl Spec {
                         ),
                     ),
                 };
-                errs.push(SpecDiagnostic::at(
+                errs.push(spec_error(
                     &self.path,
                     &self.text,
                     span,
@@ -691,7 +691,7 @@ impl Spec {
                         break;
                     }
                     if let Err(m) = runner.check(&t, &w.path) {
-                        errs.push(SpecDiagnostic::at(
+                        errs.push(spec_error(
                             &self.path,
                             &self.text,
                             Some(a.span.clone()),
@@ -723,7 +723,7 @@ impl Spec {
         e: &PathError,
     ) -> SpecDiagnostic {
         let w = &self.worlds[world];
-        SpecDiagnostic::at(
+        spec_error(
             &self.path,
             &self.text,
             Some(span),
