@@ -11,7 +11,7 @@ use std::path::Path;
 use seaband_scenario::{Diagnostic, Severity};
 
 /// One error in a spec (or in a world it names): the world files' own
-/// [`Diagnostic`](seaband_scenario::Diagnostic), of severity `Error`. One diagnostic type
+/// [`Diagnostic`], of severity `Error`. One diagnostic type
 /// for worlds and sweeps; the name stays for the sweep's users.
 pub type SpecDiagnostic = Diagnostic;
 
