@@ -197,7 +197,8 @@ pub struct Driver<N: Navigator> {
     cycle_deadline: Deadline,
     heartbeat_deadline: Deadline,
     next_status_s: f64,
-    last_control: Option<(f64, u32)>,
+    /// The driver's time and the vehicle's `time_boot_ms` (with a fix) of the last cycle.
+    last_control: Option<(f64, Option<u32>)>,
     pub(crate) new_state: bool,
     link_was_up: bool,
     repins_seen: u64,
@@ -405,6 +406,21 @@ impl<N: Navigator> Driver<N> {
                 self.heartbeat_deadline.advance(now);
             }
             let on_state = self.cfg.cycle.cycle_on_state && self.new_state;
+            if !on_state && self.cfg.cycle.cycle_on_state && self.cycle_deadline.due(now) {
+                // Lock-step: the timer is only the watchdog of a silent vehicle. While
+                // the last state is fresh the driver waits for the next one, so the
+                // planner and the force loop step on the vehicle's clock alone and no
+                // unasked setpoint reaches the simulator: a SIL run is the same
+                // whatever the machine's load.
+                let fresh = self
+                    .state
+                    .fix_s()
+                    .is_some_and(|t| now - t <= self.cfg.failsafe.state_timeout_s);
+                if fresh {
+                    self.cycle_deadline.advance(now);
+                    continue;
+                }
+            }
             if on_state || self.cycle_deadline.due(now) {
                 self.new_state = false;
                 self.cycle(now)?;
@@ -538,13 +554,16 @@ impl<N: Navigator> Driver<N> {
     /// The time step of the force loop (s): the vehicle's clock (`time_boot_ms`
     /// of the states) when it advanced since the last cycle — so a simulator in
     /// lock-step, faster than real time, is controlled in its own time — else the
-    /// driver's clock; clamped to `[1 ms, 1 s]`.
+    /// driver's clock; the loop's period at the first cycle with a fix (the cycles
+    /// before it, waiting for the vehicle, do not count: their wall-clock gap made
+    /// the first SIL step depend on when the simulator started); clamped to
+    /// `[1 ms, 1 s]`.
     fn control_dt(&mut self, now: f64) -> f64 {
-        let vehicle_ms = self.state.vehicle_time_ms;
-        let dt = match self.last_control {
-            Some((_, ms)) if vehicle_ms > ms => f64::from(vehicle_ms - ms) / 1000.0,
-            Some((t, _)) => now - t,
-            None => self.period_s(),
+        let vehicle_ms = self.state.fix_s().map(|_| self.state.vehicle_time_ms);
+        let dt = match (self.last_control, vehicle_ms) {
+            (Some((_, Some(ms))), Some(v)) if v > ms => f64::from(v - ms) / 1000.0,
+            (Some((t, Some(_))), _) => now - t,
+            _ => self.period_s(),
         };
         self.last_control = Some((now, vehicle_ms));
         dt.clamp(1e-3, 1.0)

@@ -16,7 +16,9 @@
 //!    [`SilConfig::lockstep_timeout_s`] (wall time) for the answer to *this*
 //!    state — a `SET_POSITION_TARGET_LOCAL_NED` whose `time_boot_ms` is at
 //!    least the published one (the driver echoes the state's time), or any
-//!    `MANUAL_CONTROL` received after publishing — then returns the setpoint.
+//!    `MANUAL_CONTROL` received after publishing (it carries no time; the
+//!    driver in lock-step, `loop.cycle_on_state`, sends one only in answer to a
+//!    state while the state is fresh) — then returns the setpoint.
 //!
 //! So the simulator runs as fast as the driver answers, faster than real time
 //! on loopback, and a run is reproducible step for step. Without an answer it
@@ -66,7 +68,9 @@ pub struct SilConfig {
     pub gcs_system_id: u8,
     /// The GCS peer's component id. Default 190.
     pub gcs_component_id: u8,
-    /// Wall time to wait for the answer to each published state (s). Default 0.5.
+    /// Wall time to wait for the answer to each published state (s). Default 3, the
+    /// peer timeout: on a loaded machine the driver may answer late, and a step
+    /// taken without its answer would make the run depend on the load.
     pub lockstep_timeout_s: f64,
     /// Wall time to wait for the peer at the first exchange (s). Default 30.
     pub wait_for_peer_s: f64,
@@ -97,7 +101,7 @@ impl Default for SilConfig {
             component_id: 1,
             gcs_system_id: 255,
             gcs_component_id: 190,
-            lockstep_timeout_s: 0.5,
+            lockstep_timeout_s: 3.0,
             wait_for_peer_s: 30.0,
             peer_timeout_s: 3.0,
             setpoint_timeout_s: 3.0,
@@ -525,7 +529,7 @@ mod tests {
         let c = SilConfig::default();
         assert_eq!((c.system_id, c.component_id), (1, 1));
         assert_eq!((c.gcs_system_id, c.gcs_component_id), (255, 190));
-        assert_eq!(c.lockstep_timeout_s, 0.5);
+        assert_eq!(c.lockstep_timeout_s, 3.0);
         assert_eq!(c.wait_for_peer_s, 30.0);
         assert_eq!(c.peer_timeout_s, 3.0);
         assert_eq!(c.setpoint_timeout_s, 3.0);
