@@ -401,3 +401,83 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
     assert!(worst[2] <= 0.042, "{worst:?}");
     assert!(worst[3] <= 0.48, "{worst:?}");
 }
+
+/// One SIL run of 6.2.2 as in [`the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator`]
+/// (the driver in `MANUAL_CONTROL`, the vehicle starting in MANUAL); returns the
+/// simulator's time series. With `driver_first`, the driver starts `driver_first`
+/// before the simulator, and `hogs` threads spin on the CPU meanwhile.
+fn sil_manual_run(name: &str, driver_first: Option<Duration>, hogs: usize) -> String {
+    let (sim_bin, driver_bin) = binaries();
+    let dir = temp_dir(name);
+    let world = repo().join("worlds/field-virtual-obstacles.toml");
+    let port = free_udp_port();
+    let cfg = dir.join("driver.toml");
+    let link = "command = \"manual_control\"\nmanual_control_full_scale = [332.0, 332.0, 235.0, 80.0]\nset_mode = \"manual\"";
+    std::fs::write(&cfg, driver_config(port, link, "")).unwrap();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let spinners: Vec<_> = (0..hogs)
+        .map(|_| {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                let mut x = 0u64;
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+                }
+            })
+        })
+        .collect();
+    let mut sim_cmd = Command::new(&sim_bin);
+    sim_cmd
+        .current_dir(&dir)
+        .arg("run")
+        .arg(&world)
+        .arg("--mavlink")
+        .arg(format!("udpin:127.0.0.1:{port}"))
+        .args(["--mavlink-mode", "manual"])
+        .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]);
+    let mut driver_cmd = Command::new(driver_bin);
+    driver_cmd.arg("run").arg(&cfg).args(["--max-time-s", "600"]);
+    let (sim, driver) = match driver_first {
+        Some(lead) => {
+            let driver = spawn(&mut driver_cmd);
+            std::thread::sleep(lead);
+            (spawn(&mut sim_cmd), driver)
+        }
+        None => {
+            let sim = spawn(&mut sim_cmd);
+            (sim, spawn(&mut driver_cmd))
+        }
+    };
+    let (sim_out, sim_killed) = wait(sim, Duration::from_secs(600));
+    let (drv_out, _) = wait(driver, Duration::from_secs(60));
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    for s in spinners {
+        s.join().unwrap();
+    }
+    assert!(!sim_killed, "the simulator did not finish");
+    assert!(sim_out.status.success(), "{}", text(&sim_out));
+    let drv_text = text(&drv_out);
+    assert!(
+        drv_text.contains("MissionComplete: 4/4 waypoints"),
+        "{drv_text}"
+    );
+    std::fs::read_to_string(dir.join("sil.csv")).unwrap()
+}
+
+/// Lock-step SIL is deterministic: the same world and seed give the same trajectory
+/// to the bit, whoever starts first and however loaded the machine is. The driver's
+/// controller steps on the simulator's clock (`time_boot_ms`), never on the wall
+/// clock, and answers each state exactly once; the simulator waits for that answer.
+/// (Before, the driver's first force step took the wall-clock gap since its last
+/// cycle waiting for the vehicle as its `dt`, so the run depended on the start order
+/// and the load: the trajectories parted at t = 0.2 s.)
+#[test]
+fn two_sil_runs_with_the_same_seed_fly_the_same_trajectory_to_the_bit() {
+    let a = sil_manual_run("repeat-a", None, 0);
+    let b = sil_manual_run("repeat-b", Some(Duration::from_millis(350)), 2);
+    assert!(a.lines().count() > 3000, "{} rows", a.lines().count());
+    if let Some((i, (la, lb))) = a.lines().zip(b.lines()).enumerate().find(|(_, (x, y))| x != y) {
+        panic!("the runs part at row {i}:\n{la}\n{lb}");
+    }
+    assert_eq!(a.lines().count(), b.lines().count());
+}
