@@ -412,7 +412,10 @@ fn sil_manual_run(name: &str, driver_first: Option<Duration>, hogs: usize) -> St
     let world = repo().join("worlds/field-virtual-obstacles.toml");
     let port = free_udp_port();
     let cfg = dir.join("driver.toml");
-    let link = "command = \"manual_control\"\nmanual_control_full_scale = [332.0, 332.0, 235.0, 80.0]\nset_mode = \"manual\"";
+    // Heartbeats at 3 Hz, off the 10 Hz cycle grid: the simulator, waiting for its peer,
+    // publishes its first state on the driver's first heartbeat it hears, so the wall
+    // time since the driver's last cycle differs with the start order (0 or 33-67 ms).
+    let link = "command = \"manual_control\"\nmanual_control_full_scale = [332.0, 332.0, 235.0, 80.0]\nset_mode = \"manual\"\nheartbeat_hz = 3.0";
     std::fs::write(&cfg, driver_config(port, link, "")).unwrap();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let spinners: Vec<_> = (0..hogs)
