@@ -305,16 +305,21 @@ fn trajectory(path: &Path) -> Vec<[f64; 4]> {
 /// differ only by what MAVLink carries. `MANUAL_CONTROL` sticks are integers in
 /// ±1000 (0.33 N of the 332 N full scale per count) and `LOCAL_POSITION_NED` /
 /// `ATTITUDE` are `f32` (about 1e-6 m at 20 m). Each step's rounding is a force error
-/// of up to 0.17 N, which the two closed loops then carry apart. Measured on this
-/// machine (`cargo test -p seaband-tests --test sil_e2e -- --nocapture
-/// the_same_pilot`): 1.1–1.3 mm after 1 s, 13.6–14.2 mm by 60 s, 3.2 cm by 150 s,
-/// 0.37 m at the end (two runs: they were not bit-identical run to run on this loaded
-/// machine); the bounds below pin that at about 1.3× the measurement. (Before the pilot popped on half the acceptance radius,
-/// `seaband_gnc::ESTIMATE_POP_FRACTION`: 9.4 mm, 2.1 cm, 0.30 m, and the driver with the
-/// band's k_ext at 3.9 instead of 4 differed by 16.3 mm by 60 s, beyond the bound of then.
-/// Since, the pops fall where the estimate creeps into the smaller sphere and the rounding
-/// carries the loops further apart: the same k_ext 3.9 variant differs by 14.0 mm, 2.5 cm
-/// and 0.31 m, inside these bounds, so this test no longer tells a 2.5 % gain change
+/// of up to 0.17 N, which the two closed loops then carry apart. The lock-step runs are
+/// bit-identical run to run (`two_sil_runs_with_the_same_seed_fly_the_same_trajectory_to_the_bit`),
+/// so these are single deterministic figures. Measured (`cargo test -p seaband-tests --test
+/// sil_e2e -- --nocapture the_same_pilot`): 0.40 mm after 1 s, 22.1 mm by 60 s (the largest
+/// near t = 10 s, while the vehicle speeds up; 17.4 mm from 20 to 60 s), 2.7 cm by 150 s,
+/// 0.36 m at the end; the bounds below pin that at about 1.3× the measurement. (Until the
+/// driver's first force step took the loop period as its `dt`, it took the wall-clock gap
+/// since its last cycle before the first state, and the runs were not bit-identical:
+/// 1.1–1.3 mm after 1 s, 13.6–14.2 mm by 60 s, 3.2 cm by 150 s, 0.37 m at the end, the 60 s
+/// figure of those runs below the deterministic one. Before the pilot popped on half the
+/// acceptance radius, `seaband_gnc::ESTIMATE_POP_FRACTION`, the driver with the band's k_ext
+/// at 3.9 instead of 4 differed by 16.3 mm by 60 s, beyond the bound of then. Now that
+/// variant differs by 0.40 mm, 22.1 mm, 2.6 cm and 0.35 m, no further from the internal run
+/// than k_ext 4 at any point, so this test does not tell a 2.5 % gain change apart: the
+/// rounding dominates. The repeat test below does, to the bit, between two SIL runs.)
 /// apart.) tests/tests/pilot_equivalence.rs pins the pilot itself to the bit.
 #[test]
 fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
@@ -361,7 +366,7 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
         "{drv_text}"
     );
     // Engaged at the first state: no cycle spent switching modes. (The simulator's
-    // `mavlink` line counts a few lock-step timeouts after the driver has left at the
+    // `mavlink` line counts one lock-step timeout after the driver has left at the
     // mission's end, while the world settles; one during the mission would show below
     // as a jump in the difference.)
     assert!(drv_text.contains("standby cycles 0"), "{drv_text}");
@@ -396,10 +401,10 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
         worst[2] * 1e3,
         worst[3]
     );
-    assert!(worst[0] <= 0.002, "{worst:?}");
+    assert!(worst[0] <= 0.00053, "{worst:?}");
     assert!(worst[1] <= 0.019, "{worst:?}");
-    assert!(worst[2] <= 0.042, "{worst:?}");
-    assert!(worst[3] <= 0.48, "{worst:?}");
+    assert!(worst[2] <= 0.036, "{worst:?}");
+    assert!(worst[3] <= 0.47, "{worst:?}");
 }
 
 /// One SIL run of 6.2.2 as in [`the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator`]
