@@ -446,7 +446,10 @@ fn sil_manual_run(name: &str, driver_first: Option<Duration>, hogs: usize) -> St
         .args(["--mavlink-mode", "manual"])
         .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]);
     let mut driver_cmd = Command::new(driver_bin);
-    driver_cmd.arg("run").arg(&cfg).args(["--max-time-s", "600"]);
+    driver_cmd
+        .arg("run")
+        .arg(&cfg)
+        .args(["--max-time-s", "600"]);
     let (sim, driver) = match driver_first {
         Some(lead) => {
             let driver = spawn(&mut driver_cmd);
@@ -486,7 +489,12 @@ fn two_sil_runs_with_the_same_seed_fly_the_same_trajectory_to_the_bit() {
     let a = sil_manual_run("repeat-a", None, 0);
     let b = sil_manual_run("repeat-b", Some(Duration::from_millis(350)), 2);
     assert!(a.lines().count() > 3000, "{} rows", a.lines().count());
-    if let Some((i, (la, lb))) = a.lines().zip(b.lines()).enumerate().find(|(_, (x, y))| x != y) {
+    if let Some((i, (la, lb))) = a
+        .lines()
+        .zip(b.lines())
+        .enumerate()
+        .find(|(_, (x, y))| x != y)
+    {
         panic!("the runs part at row {i}:\n{la}\n{lb}");
     }
     assert_eq!(a.lines().count(), b.lines().count());
