@@ -305,16 +305,21 @@ fn trajectory(path: &Path) -> Vec<[f64; 4]> {
 /// differ only by what MAVLink carries. `MANUAL_CONTROL` sticks are integers in
 /// ±1000 (0.33 N of the 332 N full scale per count) and `LOCAL_POSITION_NED` /
 /// `ATTITUDE` are `f32` (about 1e-6 m at 20 m). Each step's rounding is a force error
-/// of up to 0.17 N, which the two closed loops then carry apart. Measured on this
-/// machine (`cargo test -p seaband-tests --test sil_e2e -- --nocapture
-/// the_same_pilot`): 1.1–1.3 mm after 1 s, 13.6–14.2 mm by 60 s, 3.2 cm by 150 s,
-/// 0.37 m at the end (two runs: they were not bit-identical run to run on this loaded
-/// machine); the bounds below pin that at about 1.3× the measurement. (Before the pilot popped on half the acceptance radius,
-/// `seaband_gnc::ESTIMATE_POP_FRACTION`: 9.4 mm, 2.1 cm, 0.30 m, and the driver with the
-/// band's k_ext at 3.9 instead of 4 differed by 16.3 mm by 60 s, beyond the bound of then.
-/// Since, the pops fall where the estimate creeps into the smaller sphere and the rounding
-/// carries the loops further apart: the same k_ext 3.9 variant differs by 14.0 mm, 2.5 cm
-/// and 0.31 m, inside these bounds, so this test no longer tells a 2.5 % gain change
+/// of up to 0.17 N, which the two closed loops then carry apart. The lock-step runs are
+/// bit-identical run to run (`two_sil_runs_with_the_same_seed_fly_the_same_trajectory_to_the_bit`),
+/// so these are single deterministic figures. Measured (`cargo test -p seaband-tests --test
+/// sil_e2e -- --nocapture the_same_pilot`): 0.40 mm after 1 s, 22.1 mm by 60 s (the largest
+/// near t = 10 s, while the vehicle speeds up; 17.4 mm from 20 to 60 s), 2.7 cm by 150 s,
+/// 0.36 m at the end; the bounds below pin that at about 1.3× the measurement. (Until the
+/// driver's first force step took the loop period as its `dt`, it took the wall-clock gap
+/// since its last cycle before the first state, and the runs were not bit-identical:
+/// 1.1–1.3 mm after 1 s, 13.6–14.2 mm by 60 s, 3.2 cm by 150 s, 0.37 m at the end, the 60 s
+/// figure of those runs below the deterministic one. Before the pilot popped on half the
+/// acceptance radius, `seaband_gnc::ESTIMATE_POP_FRACTION`, the driver with the band's k_ext
+/// at 3.9 instead of 4 differed by 16.3 mm by 60 s, beyond the bound of then. Now that
+/// variant differs by 0.40 mm, 22.1 mm, 2.6 cm and 0.35 m, no further from the internal run
+/// than k_ext 4 at any point, so this test does not tell a 2.5 % gain change apart: the
+/// rounding dominates. The repeat test below does, to the bit, between two SIL runs.)
 /// apart.) tests/tests/pilot_equivalence.rs pins the pilot itself to the bit.
 #[test]
 fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
@@ -361,7 +366,7 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
         "{drv_text}"
     );
     // Engaged at the first state: no cycle spent switching modes. (The simulator's
-    // `mavlink` line counts a few lock-step timeouts after the driver has left at the
+    // `mavlink` line counts one lock-step timeout after the driver has left at the
     // mission's end, while the world settles; one during the mission would show below
     // as a jump in the difference.)
     assert!(drv_text.contains("standby cycles 0"), "{drv_text}");
@@ -396,8 +401,101 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
         worst[2] * 1e3,
         worst[3]
     );
-    assert!(worst[0] <= 0.002, "{worst:?}");
-    assert!(worst[1] <= 0.019, "{worst:?}");
-    assert!(worst[2] <= 0.042, "{worst:?}");
-    assert!(worst[3] <= 0.48, "{worst:?}");
+    assert!(worst[0] <= 0.00053, "{worst:?}");
+    // 1.3x the deterministic 22.1 mm (reached near t = 10 s); the former 19 mm was pinned
+    // on the non-deterministic runs (13.6-14.2 mm), see the doc comment.
+    assert!(worst[1] <= 0.029, "{worst:?}");
+    assert!(worst[2] <= 0.036, "{worst:?}");
+    assert!(worst[3] <= 0.47, "{worst:?}");
+}
+
+/// One SIL run of 6.2.2 as in [`the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator`]
+/// (the driver in `MANUAL_CONTROL`, the vehicle starting in MANUAL); returns the
+/// simulator's time series. With `driver_first`, the driver starts `driver_first`
+/// before the simulator, and `hogs` threads spin on the CPU meanwhile.
+fn sil_manual_run(name: &str, driver_first: Option<Duration>, hogs: usize) -> String {
+    let (sim_bin, driver_bin) = binaries();
+    let dir = temp_dir(name);
+    let world = repo().join("worlds/field-virtual-obstacles.toml");
+    let port = free_udp_port();
+    let cfg = dir.join("driver.toml");
+    // Heartbeats at 3 Hz, off the 10 Hz cycle grid: the simulator, waiting for its peer,
+    // publishes its first state on the driver's first heartbeat it hears, so the wall
+    // time since the driver's last cycle differs with the start order (0 or 33-67 ms).
+    let link = "command = \"manual_control\"\nmanual_control_full_scale = [332.0, 332.0, 235.0, 80.0]\nset_mode = \"manual\"\nheartbeat_hz = 3.0";
+    std::fs::write(&cfg, driver_config(port, link, "")).unwrap();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let spinners: Vec<_> = (0..hogs)
+        .map(|_| {
+            let stop = stop.clone();
+            std::thread::spawn(move || {
+                let mut x = 0u64;
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+                }
+            })
+        })
+        .collect();
+    let mut sim_cmd = Command::new(&sim_bin);
+    sim_cmd
+        .current_dir(&dir)
+        .arg("run")
+        .arg(&world)
+        .arg("--mavlink")
+        .arg(format!("udpin:127.0.0.1:{port}"))
+        .args(["--mavlink-mode", "manual"])
+        .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]);
+    let mut driver_cmd = Command::new(driver_bin);
+    driver_cmd
+        .arg("run")
+        .arg(&cfg)
+        .args(["--max-time-s", "600"]);
+    let (sim, driver) = match driver_first {
+        Some(lead) => {
+            let driver = spawn(&mut driver_cmd);
+            std::thread::sleep(lead);
+            (spawn(&mut sim_cmd), driver)
+        }
+        None => {
+            let sim = spawn(&mut sim_cmd);
+            (sim, spawn(&mut driver_cmd))
+        }
+    };
+    let (sim_out, sim_killed) = wait(sim, Duration::from_secs(600));
+    let (drv_out, _) = wait(driver, Duration::from_secs(60));
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    for s in spinners {
+        s.join().unwrap();
+    }
+    assert!(!sim_killed, "the simulator did not finish");
+    assert!(sim_out.status.success(), "{}", text(&sim_out));
+    let drv_text = text(&drv_out);
+    assert!(
+        drv_text.contains("MissionComplete: 4/4 waypoints"),
+        "{drv_text}"
+    );
+    std::fs::read_to_string(dir.join("sil.csv")).unwrap()
+}
+
+/// Lock-step SIL is deterministic: the same world and seed give the same trajectory
+/// to the bit, whoever starts first and however loaded the machine is. The driver's
+/// controller steps on the simulator's clock (`time_boot_ms`), never on the wall
+/// clock, and answers each state exactly once; the simulator waits for that answer.
+/// (Before, the driver's first force step took the wall-clock gap since its last
+/// cycle waiting for the vehicle as its `dt`, so the run depended on the start order
+/// and the load: the trajectories parted at t = 0.2 s.)
+#[test]
+fn two_sil_runs_with_the_same_seed_fly_the_same_trajectory_to_the_bit() {
+    let a = sil_manual_run("repeat-a", None, 0);
+    let b = sil_manual_run("repeat-b", Some(Duration::from_millis(350)), 2);
+    assert!(a.lines().count() > 3000, "{} rows", a.lines().count());
+    if let Some((i, (la, lb))) = a
+        .lines()
+        .zip(b.lines())
+        .enumerate()
+        .find(|(_, (x, y))| x != y)
+    {
+        panic!("the runs part at row {i}:\n{la}\n{lb}");
+    }
+    assert_eq!(a.lines().count(), b.lines().count());
 }
