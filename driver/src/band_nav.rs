@@ -225,6 +225,8 @@ impl BandNavigator {
             position: o.position,
             yaw: o.yaw,
             velocity: o.velocity,
+            // The feed's message gives a velocity and no uncertainty.
+            velocity_std: 0.0,
         }
     }
 

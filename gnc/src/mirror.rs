@@ -100,6 +100,12 @@ pub struct Track {
     pub yaw: f64,
     /// Velocity (m/s, world NED).
     pub velocity: Vec3,
+    /// Standard deviation of the velocity (m/s), 0 when the velocity is exact (a world's
+    /// scripted motion, a feed that gives none): the velocity-aware band grows the swept
+    /// volume by `velocity_std · t` (`ObstacleSet::set_velocity_uncertainty`, issue 12). A
+    /// value that is not finite or negative is taken as 0 (the band then trusts the
+    /// velocity as given, as the paper's band trusts the position).
+    pub velocity_std: f64,
 }
 
 impl Track {
@@ -215,18 +221,32 @@ impl<K: Ord + Clone> ObstacleMirror<K> {
                         .set_translation_yaw(*id, t.position, t.yaw, t.velocity)
                         .is_ok()
                 {
+                    Self::set_sigma(&mut self.set, *id, t);
                     *known = t.clone();
                     return;
                 }
                 self.set.remove(*id);
                 *id = self.set.insert(t.obstacle());
+                Self::set_sigma(&mut self.set, *id, t);
                 *known = t.clone();
             }
             None => {
                 let id = self.set.insert(t.obstacle());
+                Self::set_sigma(&mut self.set, id, t);
                 self.ids.insert(key.clone(), (id, t.clone()));
             }
         }
+    }
+
+    /// The track's velocity uncertainty into the set (0 for one that is not finite or is
+    /// negative, see [`Track::velocity_std`]).
+    fn set_sigma(set: &mut ObstacleSet, id: ObstacleId, t: &Track) {
+        let sigma = if t.velocity_std.is_finite() && t.velocity_std > 0.0 {
+            t.velocity_std
+        } else {
+            0.0
+        };
+        let _ = set.set_velocity_uncertainty(id, sigma);
     }
 
     /// Removes `key`'s obstacle (a track that expired); `false` if it was not mirrored.
@@ -251,6 +271,7 @@ mod tests {
             position: Vec3::new(8.0, y, 2.0),
             yaw: 0.0,
             velocity: Vec3::zeros(),
+            velocity_std: 0.0,
         }
     }
 
@@ -297,6 +318,7 @@ mod tests {
             position: Vec3::new(8.0, y, 2.0),
             yaw: 0.3,
             velocity: Vec3::new(0.0, 0.5, 0.0),
+            velocity_std: 0.0,
         };
         let mut m = ObstacleMirror::<usize>::new();
         // An obstacle the mirror does not track, beside the tracked ones.
@@ -326,5 +348,39 @@ mod tests {
         assert!(!m.remove(&1));
         assert!(m.set().get(net).is_some());
         assert_eq!(m.set().len(), 2);
+    }
+
+    #[test]
+    fn a_tracks_velocity_uncertainty_reaches_the_set() {
+        let mut m = ObstacleMirror::<u32>::new();
+        let t = Track {
+            velocity: Vec3::new(0.3, 0.0, 0.0),
+            velocity_std: 0.2,
+            ..ball(0.0)
+        };
+        m.update(&1, &t);
+        let id = m.id(&1).unwrap();
+        assert_eq!(m.set().velocity_uncertainty(id), Some(0.2));
+        // Moved in place with a new standard deviation: the same id, the new value.
+        m.update(
+            &1,
+            &Track {
+                velocity_std: 0.05,
+                ..ball(1.0)
+            },
+        );
+        assert_eq!(m.id(&1), Some(id));
+        assert_eq!(m.set().velocity_uncertainty(id), Some(0.05));
+        // Not finite or negative: taken as 0, never an error.
+        for bad in [f64::NAN, -1.0, f64::INFINITY] {
+            m.update(
+                &1,
+                &Track {
+                    velocity_std: bad,
+                    ..ball(2.0)
+                },
+            );
+            assert_eq!(m.set().velocity_uncertainty(id), Some(0.0));
+        }
     }
 }

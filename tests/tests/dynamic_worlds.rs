@@ -99,14 +99,12 @@ fn surface_crossing_the_paper_band_breaks_d_safe() {
 /// Issue 12 §2: in `field-intercepting-vehicle` (Sec. 6.2.3) the planner sees the
 /// BlueROV2 through the USBL tracker. With its constant-velocity filter the planner gets
 /// the position predicted from the last fix instead of the fix held (the zero-order hold
-/// of the paper): the default (static) band keeps 0.946 m from it, against 0.679 m with
-/// the hold (measured, seed 1). The filter's velocity fed to the velocity-aware band
-/// (`obstacle_motion = "predict"`) made it worse until bubbles near a moving solid kept more
-/// of their repulsion (issue 12, the `band` module docs): the band collided with the ROV
-/// while it hovered at [0, 12.5] from 35 s to 110 s, which is why tracked obstacles keep the
-/// static band by default. Now it keeps 1.357 m, no contact; the default is unchanged (a
-/// decision left open, CHANGELOG.md). Both are asserted so that a change
-/// shows here.
+/// of the paper): the static band keeps 0.946 m from it, against 0.679 m with the hold
+/// (measured, seed 1). The velocity-aware band (the default for a tracked obstacle) gets
+/// the filter's velocity and its standard deviation, and sweeps the ROV grown by σ_v t:
+/// 3.089 m, no contact (1.357 m without σ; before bubbles near a moving solid kept more of
+/// their repulsion it collided with the ROV hovering at [0, 12.5] from 35 s to 110 s).
+/// Both are asserted so that a change shows here.
 #[test]
 fn the_tracker_filter_in_the_intercepting_vehicle_world() {
     let s = run("field-intercepting-vehicle", "static");
@@ -127,4 +125,9 @@ fn the_tracker_filter_in_the_intercepting_vehicle_world() {
         "the predicting band collides with the tracked ROV again ({cp:.3} m)"
     );
     assert!(cp > cs, "predict {cp:.3} m, static {cs:.3} m");
+    // The tracker's σ_v reaches the band: without it the predicting band kept 1.357 m.
+    assert!(
+        cp > 2.0,
+        "predict {cp:.3} m: the velocity uncertainty is not used"
+    );
 }

@@ -154,16 +154,19 @@ pub(super) fn sensors(found: &mut Findings<'_>) -> SensorsConfig {
 }
 
 /// Issue 12: the band's obstacle motion (`[planner] obstacle_motion`). By default the
-/// band predicts when the obstacles' velocities are known: their true states are fed to
-/// the planner (not through the USBL tracker, which gives positions) and one moves.
+/// band predicts when an obstacle's velocity is known: a moving obstacle whose true state
+/// is fed to the planner, or one seen through the USBL tracker, whose constant-velocity
+/// filter estimates the velocity and its standard deviation (the band's swept volumes
+/// grow with it). Otherwise the paper's static band.
 pub(super) fn obstacle_motion(
     found: &Findings<'_>,
     guidance: &GuidanceParams,
     track_obstacles_by_usbl: bool,
     obstacles: &[BuiltObstacle],
 ) -> Result<ObstacleMotion, ScenarioError> {
-    let velocities_known =
-        !track_obstacles_by_usbl && obstacles.iter().any(|o| !o.motion.is_static());
+    let velocities_known = obstacles
+        .iter()
+        .any(|o| (track_obstacles_by_usbl && o.tracked) || !o.motion.is_static());
     Ok(match found.world.file.planner.obstacle_motion.as_deref() {
         Some("static") => ObstacleMotion::Static,
         Some("predict") => ObstacleMotion::Predict(Prediction::from_guidance(guidance)),

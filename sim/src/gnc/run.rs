@@ -497,22 +497,25 @@ impl<'w, 'a> SimRun<'w, 'a> {
     fn mirror_obstacles(&mut self, t: f64) {
         for (i, o) in self.obstacles.iter_mut().enumerate() {
             let p = o.placement;
-            let track = |position: Vec3, velocity: Vec3| Track {
+            let track = |position: Vec3, velocity: Vec3, velocity_std: f64| Track {
                 shape: TrackedShape::Rigid(o.planner_shape.clone()),
                 position,
                 yaw: p.yaw,
                 velocity,
+                velocity_std,
             };
             if let Some(tr) = &mut o.tracker {
                 tr.update(t, &v3(p.position));
                 // The tracker's constant-velocity filter (issue 12 §2): position
-                // predicted from the last fix, and the velocity for the band.
+                // predicted from the last fix, the velocity and its standard deviation
+                // for the band.
                 if let Some(e) = tr.estimate(t) {
-                    self.mirror.update(&i, &track(e.position, e.velocity));
+                    self.mirror
+                        .update(&i, &track(e.position, e.velocity, e.velocity_std));
                 }
             } else if self.mirror.id(&i).is_some() && !o.motion.is_static() {
                 self.mirror
-                    .update(&i, &track(v3(p.position), v3(p.velocity)));
+                    .update(&i, &track(v3(p.position), v3(p.velocity), 0.0));
             }
         }
     }
@@ -884,6 +887,7 @@ fn obstacles_of(
                 position: v3(position),
                 yaw,
                 velocity: o.planner_obstacle.velocity,
+                velocity_std: 0.0,
             };
             mirror.update(&i, &track);
         }
