@@ -197,6 +197,19 @@ fn head_on_ball_predicted_band_keeps_d_safe() {
 /// Closed loop, kinematic: the vehicle follows the guidance law (Eq. 23–26) at 10 Hz, the
 /// band is updated every step, the ball comes head-on at 0.4 m/s. Judged by the true distance
 /// between the vehicle and the ball's surface.
+/// One step of the kinematic closed loop: the vehicle at `p` moves `dt` towards the band's
+/// next bubble at the guidance law's speed (Eq. 26), never past it.
+fn fly_towards_next_bubble(band: &Band, g: &GuidanceParams, p: Vec3, dt: f64) -> Vec3 {
+    let gd = guidance(g, band.params(), band.bubbles(), p, 0.0);
+    match band.bubbles().get(1) {
+        Some(next) if (next.center - p).norm() > 1e-9 => {
+            let d = next.center - p;
+            p + d / d.norm() * (gd.speed * dt).min(d.norm())
+        }
+        _ => p,
+    }
+}
+
 #[test]
 fn head_on_ball_closed_loop() {
     let g = GuidanceParams::simulation();
@@ -222,13 +235,7 @@ fn head_on_ball_closed_loop() {
             if band.is_finished() {
                 break;
             }
-            let gd = guidance(&g, band.params(), band.bubbles(), p, 0.0);
-            if let Some(next) = band.bubbles().get(1) {
-                let d = next.center - p;
-                if d.norm() > 1e-9 {
-                    p += d / d.norm() * (gd.speed * dt).min(d.norm());
-                }
-            }
+            p = fly_towards_next_bubble(&band, &g, p, dt);
         }
         out.push((least, band.is_finished(), params.d_safe));
     }
@@ -416,13 +423,7 @@ fn crossing_ball_closed_loop_keeps_d_safe() {
         if band.is_finished() {
             break;
         }
-        let gd = guidance(&g, band.params(), band.bubbles(), p, 0.0);
-        if let Some(next) = band.bubbles().get(1) {
-            let d = next.center - p;
-            if d.norm() > 1e-9 {
-                p += d / d.norm() * (gd.speed * dt).min(d.norm());
-            }
-        }
+        p = fly_towards_next_bubble(&band, &g, p, dt);
     }
     println!("crossing ball: least clearance {least:.3} m (d_safe {d_safe} m)");
     assert!(band.is_finished(), "the band did not reach its waypoint");

@@ -340,22 +340,10 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
     let cfg = dir.join("driver.toml");
     let link = "command = \"manual_control\"\nmanual_control_full_scale = [332.0, 332.0, 235.0, 80.0]\nset_mode = \"manual\"";
     std::fs::write(&cfg, driver_config(port, link, "")).unwrap();
-    let sim = spawn(
-        Command::new(&sim_bin)
-            .current_dir(&dir)
-            .arg("run")
-            .arg(&world)
-            .arg("--mavlink")
-            .arg(format!("udpin:127.0.0.1:{port}"))
-            .args(["--mavlink-mode", "manual"])
-            .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]),
-    );
-    let driver = spawn(
-        Command::new(driver_bin)
-            .arg("run")
-            .arg(&cfg)
-            .args(["--max-time-s", "600"]),
-    );
+    let (mut sim_cmd, mut driver_cmd) =
+        sil_manual_commands(&sim_bin, &driver_bin, &dir, &world, &cfg, port);
+    let sim = spawn(&mut sim_cmd);
+    let driver = spawn(&mut driver_cmd);
     let (sim_out, sim_killed) = wait(sim, Duration::from_secs(600));
     let (drv_out, _) = wait(driver, Duration::from_secs(60));
     let drv_text = text(&drv_out);
@@ -409,6 +397,29 @@ fn the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator() {
     assert!(worst[3] <= 0.47, "{worst:?}");
 }
 
+/// The simulator (MANUAL_CONTROL SIL on `port`, writing `sil.csv` in `dir`) and the
+/// driver (`cfg`) commands of a lock-step SIL run of `world`.
+fn sil_manual_commands(
+    sim_bin: &Path,
+    driver_bin: &Path,
+    dir: &Path,
+    world: &Path,
+    cfg: &Path,
+    port: u16,
+) -> (Command, Command) {
+    let mut sim = Command::new(sim_bin);
+    sim.current_dir(dir)
+        .arg("run")
+        .arg(world)
+        .arg("--mavlink")
+        .arg(format!("udpin:127.0.0.1:{port}"))
+        .args(["--mavlink-mode", "manual"])
+        .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]);
+    let mut driver = Command::new(driver_bin);
+    driver.arg("run").arg(cfg).args(["--max-time-s", "600"]);
+    (sim, driver)
+}
+
 /// One SIL run of 6.2.2 as in [`the_same_pilot_flies_6_2_2_in_sil_as_in_the_simulator`]
 /// (the driver in `MANUAL_CONTROL`, the vehicle starting in MANUAL); returns the
 /// simulator's time series. With `driver_first`, the driver starts `driver_first`
@@ -436,20 +447,8 @@ fn sil_manual_run(name: &str, driver_first: Option<Duration>, hogs: usize) -> St
             })
         })
         .collect();
-    let mut sim_cmd = Command::new(&sim_bin);
-    sim_cmd
-        .current_dir(&dir)
-        .arg("run")
-        .arg(&world)
-        .arg("--mavlink")
-        .arg(format!("udpin:127.0.0.1:{port}"))
-        .args(["--mavlink-mode", "manual"])
-        .args(["--rerun", "off", "--quiet", "--csv", "sil.csv"]);
-    let mut driver_cmd = Command::new(driver_bin);
-    driver_cmd
-        .arg("run")
-        .arg(&cfg)
-        .args(["--max-time-s", "600"]);
+    let (mut sim_cmd, mut driver_cmd) =
+        sil_manual_commands(&sim_bin, &driver_bin, &dir, &world, &cfg, port);
     let (sim, driver) = match driver_first {
         Some(lead) => {
             let driver = spawn(&mut driver_cmd);
