@@ -73,8 +73,9 @@ pub mod stats;
 pub use frames::{body_to_world, course_velocity_world, world_to_body};
 pub use mirror::{ObstacleMirror, Track, TrackedShape};
 pub use pilot::{
-    Control, ControllerConfig, ESTIMATE_POP_FRACTION, HEADING_HOLD_HORIZONTAL_M, NavState, Pilot,
-    PilotConfig, PilotError, PilotOutput, PilotStatus, Plan, THRUSTER_FAULT, Target,
+    Control, ControllerConfig, ESTIMATE_POP_FRACTION, HEADING_HOLD_HORIZONTAL_M, NavState,
+    POP_TRAVEL_RADII, Pilot, PilotConfig, PilotError, PilotOutput, PilotStatus, Plan,
+    THRUSTER_FAULT, Target,
 };
 pub use seaband_autopilot::{unwrap_towards, wrap_angle};
 pub use stats::DurationHistogram;
