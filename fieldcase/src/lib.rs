@@ -61,10 +61,11 @@ pub const WAYPOINTS: [[f64; 3]; 4] = [
 /// The virtual obstacles O1 and O2 (centre m NED, radius m), Sec. 6.2.2.
 pub const OBSTACLES: [([f64; 3], f64); 2] = [([8.0, 19.0, 2.0], 1.0), ([3.0, 15.0, 4.0], 1.0)];
 
-/// Steps the firmware and the host run by default: 350 s at [`DT_S`]. With the pilot's
-/// estimate pop fraction (0.5 r_a) the kinematic vehicle pops 3 of the 4 waypoints in that
-/// time (it popped the last at step 3260 when it popped on r_a itself).
-pub const DEFAULT_STEPS: usize = 3500;
+/// Steps the firmware and the host run by default: 370 s at [`DT_S`]. The kinematic vehicle
+/// pops the last waypoint at step 3511 with the pilot's estimate pop fraction (0.5 r_a: it
+/// creeps the last half metre at U_min), then the pilot holds. (Popping on r_a itself, it
+/// finished at step 3260, and the default was 3500.)
+pub const DEFAULT_STEPS: usize = 3700;
 
 /// The flat seafloor of the world (m, positive down).
 pub const SEAFLOOR_DEPTH_M: f64 = 30.0;
